@@ -1,0 +1,130 @@
+"""The `mdrlt` command line. Bad input exits with code 2 and one line naming the problem."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from mdrlt.errors import MdrltError
+
+
+def _load(spec: str):
+    from mdrlt.contours import load_contour
+    return load_contour(spec)
+
+
+def cmd_contours_list(args) -> int:
+    from mdrlt.contours import get_testbed, split_segments
+    rows = []
+    for name, c in get_testbed().items():
+        rows.append(dict(name=name, kind="closed" if c.closed else "open",
+                         length_mm=round(c.length_mm, 1), segments=len(split_segments(c)),
+                         description=c.source))
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        for r in rows:
+            print(f"{r['name']:>2}  {r['kind']:<6}  {r['length_mm']:6.1f} mm  "
+                  f"{r['segments']} segments  {r['description']}")
+    return 0
+
+
+def cmd_contours_show(args) -> int:
+    from mdrlt.config import Config
+    from mdrlt.contours import joint_points, split_segments
+    from mdrlt.methods import choose_order
+    c = _load(args.contour)
+    segs = split_segments(c)
+    joints = joint_points(c, segs)
+    info = dict(contour=c.name, closed=c.closed, length_mm=round(c.length_mm, 2),
+                ideal_area_mm2=round(c.ideal_region().area, 2),
+                segments=[dict(index=s.index, points=len(s.points),
+                               x_range_mm=[round(float(s.points[:, 0].min()), 2),
+                                           round(float(s.points[:, 0].max()), 2)])
+                          for s in segs],
+                joint_points_mm=[[round(float(x), 2), round(float(y), 2)] for x, y in joints])
+    if not args.no_order:
+        plan, tried = choose_order(c, Config(), quiet=args.json)
+        info["order"] = list(plan.order)
+        info["reversed"] = plan.reverse
+        info["order_ntb_mm2"] = round(min(s for _, s in tried), 2)
+    if args.png:
+        from mdrlt.plots import plot_contour
+        plot_contour(c, segs, joints, args.png, order=info.get("order"))
+        info["png"] = args.png
+    if args.json:
+        print(json.dumps(info))
+    else:
+        for k, v in info.items():
+            print(f"{k}: {v}")
+    return 0
+
+
+def cmd_cut(args) -> int:
+    from mdrlt.config import Config
+    from mdrlt.methods import run_baseline
+    c = _load(args.contour)
+    if args.trials < 1:
+        raise MdrltError(f"--trials must be at least 1, got {args.trials}")
+    run = run_baseline(c, args.method, trials=args.trials, seed=args.seed, config=Config(),
+                       candidates=args.candidates, quiet=args.json)
+    out = run.to_json()
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{out['contour']} {out['method']}: order {out['order']}"
+              f"{' reversed' if out['reversed'] else ''}, pinch point {out['pinch_point']}")
+        for i, t in enumerate(out["trials"]):
+            print(f"  trial {i}: {t['symmetric_difference_mm2']:8.1f} mm²  lattice "
+                  f"{t['lattice_score']:4d}  pieces {t['pieces']}  "
+                  f"{'UNSTABLE' if t['unstable'] else ''}")
+        print(f"  mean {out['mean_symmetric_difference_mm2']:.1f} mm² ± "
+              f"{out['std_symmetric_difference_mm2']:.1f}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
+    sub = p.add_subparsers(dest="command", required=True)
+
+    con = sub.add_parser("contours", help="the contour testbed and contour files")
+    csub = con.add_subparsers(dest="contours_command", required=True)
+    ls = csub.add_parser("list", help="list the built-in testbed A-N")
+    ls.add_argument("--json", action="store_true")
+    ls.set_defaults(func=cmd_contours_list)
+    show = csub.add_parser("show", help="segments, joint areas and cutting order of a contour")
+    show.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    show.add_argument("--png", help="also draw it to this PNG file")
+    show.add_argument("--no-order", action="store_true",
+                      help="skip the cutting-order search (it simulates every order)")
+    show.add_argument("--json", action="store_true", help="print one JSON object")
+    show.set_defaults(func=cmd_contours_show)
+
+    cut = sub.add_parser("cut", help="cut a contour with a method over seeded trials")
+    cut.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    cut.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp"],
+                     help="ntb: no gripper; sfp: fixed pinch, no tension; stp: analytic tension")
+    cut.add_argument("--trials", type=int, default=10, help="varied trials (default 10)")
+    cut.add_argument("--seed", type=int, default=0)
+    cut.add_argument("--candidates", type=int, default=10,
+                     help="pinch-point candidates sfp/stp choose from (default 10)")
+    cut.add_argument("--json", action="store_true", help="print one JSON object, no progress")
+    cut.set_defaults(func=cmd_cut)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except MdrltError as e:
+        print(f"mdrlt: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mdrlt: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

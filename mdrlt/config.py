@@ -1,0 +1,96 @@
+"""Typed configuration. Units are in the field names: SI (m, s, kg, Pa) inside the physics,
+mm where a user places things on the sheet (contours, pinch points, scores).
+
+Mapping from the seed's (Berkeley) simulator, whose 25 x 25-point cloth spans 500 units:
+- 1 Berkeley unit = 0.2 mm on our default 100 mm sheet (500 units -> 100 mm); its 25 x 25 mesh
+  is our default vertex count, its 20-unit spacing our 4.17 mm.
+- g = -2500 units/update² in an update rule without mass or time step; we use real gravity
+  (9.81 m/s²) on a sheet of real mass, and calibrate the membrane stiffness (`young_pa`) so that
+  the sag and the cutting error are of the seed's size relative to the sheet (docs/calibration).
+- alpha = 0.99 (velocity kept per update) is a damping of 1 % per update; ours is a per-vertex
+  damping with time constant `damping_time_s` plus Rayleigh damping of the membrane.
+- delta = 0.008 and tau = 1 weigh the spring (constraint) terms; MuJoCo's FEM membrane replaces
+  the structural springs with a Saint Venant-Kirchhoff shell of Young's modulus `young_pa`.
+- the seed's tearing beyond 100 units (20 % strain) is not modelled: only the scissor removes
+  material.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+from typing import Literal
+
+
+@dataclass(frozen=True)
+class SheetConfig:
+    """The gauze sheet: a MuJoCo 2-D flex grid in the plane z = 0, lower-left corner at the origin."""
+
+    size_mm: tuple[float, float] = (100.0, 100.0)
+    vertices: tuple[int, int] = (25, 25)  #: grid points along x and y
+    mass_kg: float = 0.002  #: whole sheet (gauze ~ 200 g/m²)
+    young_pa: float = 1e5  #: membrane Young's modulus (calibrated, see docs/calibration.md)
+    poisson: float = 0.3
+    thickness_m: float = 0.0005
+    elastic_damping_s: float = 0.002  #: Rayleigh damping coefficient of the membrane
+    damping_time_s: float = 0.05  #: per-vertex velocity damping time constant (air, fibres)
+    gravity_m_s2: float = 9.81
+    pinned_rows: tuple[str, ...] = ("top", "bottom")  #: any of top, bottom, left, right
+
+    @property
+    def spacing_mm(self) -> tuple[float, float]:
+        return (self.size_mm[0] / (self.vertices[0] - 1), self.size_mm[1] / (self.vertices[1] - 1))
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Physics stepping and how pinch points hold the sheet."""
+
+    timestep_s: float = 0.01
+    settle_s: float = 1.0  #: time the sheet hangs before the cut starts
+    pinch: Literal["servo", "weld"] = "servo"  #: stiff servos on the vertex's joints, or a weld
+    servo_kp: float = 2e4  #: N/m
+    servo_kv: float = 2.0  #: N s/m
+    pin_slots: int = 8  #: pinch points that can be active at once (fixed pins + gripper)
+    weld_solref: tuple[float, float] = (-2e6, -200.0)  #: weld stiffness, damping (MuJoCo solref)
+
+
+@dataclass(frozen=True)
+class CutConfig:
+    """The scissor: its trajectory, speed and blade."""
+
+    step_mm: float = 1.0  #: trajectory resolution (the contour resampled at this step)
+    steps_per_point: int = 1  #: physics steps per trajectory point (speed = step / (n dt))
+    kerf_mm: float = 1.0  #: width of material the blade removes
+    reach_mm: float = 20.0  #: the blade cuts material at most this far below the sheet plane
+    capture_mm: float = 2.0  #: the blade catches material edges this close (plan view)
+    max_gripper_displacement_mm: float = 10.0  #: tension moves beyond this are ignored
+
+
+@dataclass(frozen=True)
+class TrialVariation:
+    """Seeded per-trial variation, so that reliability (spread over trials) means something.
+
+    Trial 0 of a seed is not special; every trial draws all three from its own generator.
+    """
+
+    young_rel_std: float = 0.1  #: relative std of the membrane stiffness (gauze batch to batch)
+    mass_rel_std: float = 0.05  #: relative std of the sheet mass (wetness)
+    trajectory_noise_mm: float = 0.3  #: std of a smooth lateral error of the scissor's path
+
+    @staticmethod
+    def none() -> "TrialVariation":
+        return TrialVariation(0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Config:
+    sheet: SheetConfig = field(default_factory=SheetConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    cut: CutConfig = field(default_factory=CutConfig)
+    variation: TrialVariation = field(default_factory=TrialVariation)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def with_sheet(self, **kw) -> "Config":
+        return replace(self, sheet=replace(self.sheet, **kw))
