@@ -15,12 +15,12 @@ def _load(spec: str):
 
 
 def cmd_contours_list(args) -> int:
-    from mdrlt.contours import get_testbed, split_segments
+    from mdrlt.contours import describe, get_testbed, split_segments
     rows = []
     for name, c in get_testbed().items():
         rows.append(dict(name=name, kind="closed" if c.closed else "open",
                          length_mm=round(c.length_mm, 1), segments=len(split_segments(c)),
-                         description=c.source))
+                         description=describe(name)))
     if args.json:
         print(json.dumps(rows, indent=1))
     else:

@@ -6,7 +6,11 @@ Selection (order, pinch point) uses nominal episodes (no trial variation); evalu
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import hashlib
+import json
+import os
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 
 import numpy as np
 from tqdm.auto import tqdm
@@ -31,12 +35,29 @@ def _bar(total: int, desc: str, quiet: bool):
     return tqdm(total=total, desc=desc, disable=quiet, leave=False, unit="cut")
 
 
+def _order_cache(contour: Contour, config: Config) -> Path:
+    """Where the order search's result for this contour and physics is kept
+    ($MDRLT_CACHE, default ~/.cache/mdrlt)."""
+    from mdrlt import __version__
+    key = json.dumps([np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
+                      asdict(config.sheet), asdict(config.sim), asdict(config.cut), __version__])
+    root = Path(os.environ.get("MDRLT_CACHE", Path.home() / ".cache" / "mdrlt"))
+    return root / "orders" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
+
+
 def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None,
-                 quiet: bool = True) -> tuple[CutPlan, list[tuple[CutPlan, float]]]:
+                 quiet: bool = True, cache: bool = True) -> tuple[CutPlan, list[tuple[CutPlan, float]]]:
     """Exhaustive search over segment orders and directions, each scored by a nominal NTB cut.
 
-    Returns the best plan and every (plan, score) tried.
+    Returns the best plan and every (plan, score) tried; results are cached on disk.
     """
+    path = _order_cache(contour, config)
+    if cache and path.exists():
+        try:
+            tried = [(CutPlan(tuple(o), bool(r)), float(s)) for o, r, s in json.loads(path.read_text())]
+            return min(tried, key=lambda t: t[1])[0], tried
+        except (ValueError, TypeError):
+            pass  # a damaged cache entry is recomputed
     sim = sim or CuttingSim(_nominal(config))
     orders = candidate_orders(len(split_segments(contour)))
     tried = []
@@ -46,8 +67,15 @@ def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None
             r = Episode(contour, plan, _nominal(config), sim=sim).run()
             tried.append((plan, r.symmetric_difference_mm2 + (1e9 if r.unstable else 0.0)))
             bar.update()
-    best = min(tried, key=lambda t: t[1])[0]
-    return best, tried
+    if cache:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps([[list(p.order), p.reverse, s] for p, s in tried]))
+            os.replace(tmp, path)
+        except OSError:
+            pass  # a read-only home still works, just without the cache
+    return min(tried, key=lambda t: t[1])[0], tried
 
 
 def controller_for(method: str):

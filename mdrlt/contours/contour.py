@@ -39,7 +39,17 @@ class Contour:
             pts = pts[:-1]  # store a loop without its repeated end point
         pts.setflags(write=False)
         object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "sheet_mm", tuple(float(v) for v in self.sheet_mm))
         self.validate()
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Contour):
+            return NotImplemented
+        same = (self.name, self.closed, self.sheet_mm) == (other.name, other.closed, other.sheet_mm)
+        return same and np.array_equal(self.points, other.points)
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.closed, self.sheet_mm, self.points.tobytes()))
 
     # ----------------------------------------------------------------- checks
     def _fail(self, problem: str):

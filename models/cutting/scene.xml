@@ -3,7 +3,8 @@
      mdrlt.sim.scene fills the template fields from SheetConfig / SimConfig. Units: SI. -->
 <mujoco model="mdrlt_cutting">
   <compiler autolimits="true"/>
-  <option timestep="${timestep}" integrator="discrete" solver="Newton" gravity="0 0 ${gravity}"/>
+  <option timestep="${timestep}" integrator="discrete" solver="Newton" tolerance="1e-6"
+          gravity="0 0 ${gravity}"/>
   <visual>
     <global offwidth="1280" offheight="960"/>
     <quality shadowsize="4096"/>

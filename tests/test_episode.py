@@ -1,0 +1,92 @@
+"""Episodes and baselines: scores respond to physics and tension, seeds reproduce."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mdrlt.config import Config, SheetConfig, TrialVariation
+from mdrlt.contours import get_testbed, load_contour, split_segments
+from mdrlt.episode import CutPlan, Episode
+from mdrlt.methods import choose_order, evaluate, run_baseline, select_pinch
+from mdrlt.policies import hold_still
+from mdrlt.sim.simulator import CuttingSim
+
+SMALL = Config(sheet=SheetConfig(vertices=(13, 13)))
+NOMINAL = replace(Config(), variation=TrialVariation.none())
+
+
+def natural_plan(contour):
+    return CutPlan(tuple(range(len(split_segments(contour)))), False)
+
+
+def test_same_seed_same_numbers_and_trials_differ():
+    c = load_contour("H")
+    plan = natural_plan(c)
+    a = Episode(c, plan, SMALL, seed=3, trial=1).run().summary()
+    b = Episode(c, plan, SMALL, seed=3, trial=1).run().summary()
+    d = Episode(c, plan, SMALL, seed=3, trial=2).run().summary()
+    assert a == b
+    assert a["symmetric_difference_mm2"] != d["symmetric_difference_mm2"]
+
+
+def test_rigid_sheet_cuts_perfectly_and_gravity_raises_the_error():
+    c = load_contour("A")
+    plan = natural_plan(c)
+    rigid = Episode(c, plan, NOMINAL.with_sheet(gravity_m_s2=0.0)).run()
+    sag = Episode(c, plan, NOMINAL).run()
+    assert rigid.pieces == 2 and rigid.gap_mm < 3.0  # closes to within the mesh spacing
+    assert rigid.symmetric_difference_mm2 < 5.0  # of an ideal area of thousands of mm²
+    assert sag.symmetric_difference_mm2 > 10 * max(rigid.symmetric_difference_mm2, 1.0)
+
+
+def test_holding_a_pinch_point_beats_no_gripper_on_a_closed_contour():
+    c = load_contour("A")
+    plan = natural_plan(c)
+    sim = CuttingSim(NOMINAL)
+    ntb = Episode(c, plan, NOMINAL, sim=sim).run().symmetric_difference_mm2
+    best, scored = select_pinch(c, plan, hold_still, NOMINAL, 4, seed=0, sim=sim)
+    assert min(s for _, s in scored) < 0.7 * ntb
+
+
+def test_order_search_keeps_the_best_plan(tmp_path, monkeypatch):
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
+    c = load_contour("H")
+    best, tried = choose_order(c, SMALL)
+    assert len(tried) == 2 * np.prod(range(1, len(split_segments(c)) + 1))
+    assert dict((p, s) for p, s in tried)[best] == min(s for _, s in tried)
+    again, tried2 = choose_order(c, SMALL)  # from the cache
+    assert again == best and tried2 == tried
+
+
+def test_baseline_reports_trials_and_spread(tmp_path, monkeypatch):
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
+    run = run_baseline(load_contour("H"), "sfp", trials=2, seed=1, config=SMALL, candidates=2)
+    out = run.to_json()
+    assert out["method"] == "sfp" and len(out["trials"]) == 2 and out["pinch_point"] is not None
+    sd = [t["symmetric_difference_mm2"] for t in out["trials"]]
+    assert out["mean_symmetric_difference_mm2"] == pytest.approx(np.mean(sd), abs=1e-3)
+    assert out["std_symmetric_difference_mm2"] == pytest.approx(np.std(sd), abs=1e-3)
+
+
+def test_unstable_trial_is_marked_not_raised():
+    def blow_up(episode):
+        if episode.index == 5:
+            episode.sim.data.qvel[:] = 1e12  # an exploding state mid-cut
+
+    c = load_contour("H")
+    good, bad = (evaluate(c, natural_plan(c), ctl, SMALL, 1, 0)[0] for ctl in (None, blow_up))
+    assert not good.unstable and bad.unstable
+    assert np.isfinite(bad.symmetric_difference_mm2)
+
+
+@pytest.mark.slow
+def test_sfp_beats_ntb_on_most_of_the_testbed():
+    sim = CuttingSim(NOMINAL)
+    wins = 0
+    for c in get_testbed().values():
+        plan = natural_plan(c)
+        ntb = Episode(c, plan, NOMINAL, sim=sim).run().symmetric_difference_mm2
+        _, scored = select_pinch(c, plan, hold_still, NOMINAL, 6, seed=0, sim=sim)
+        wins += min(s for _, s in scored) < ntb
+    assert wins >= 10
