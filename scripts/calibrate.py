@@ -35,12 +35,14 @@ def main():
     for young in args.young:
         cfg = replace(Config().with_sheet(young_pa=young), variation=TrialVariation.none())
         sim = CuttingSim(cfg)
+        sim.settle()
+        z = sim.vertex_positions_mm()[:, 2]
+        sag = dict(max_mm=round(float(-z.min()), 2), mean_mm=round(float(-z.mean()), 2))
         rows = {}
         for name in names:
             c = testbed[name]
             plan = CutPlan(tuple(range(len(split_segments(c)))), False)
             ntb = Episode(c, plan, cfg, sim=sim).run()
-            sag = float(-sim.vertex_positions_mm()[:, 2].min())
             best, scored = select_pinch(c, plan, hold_still, cfg, args.candidates, args.seed, sim)
             sfp = [s for _, s in scored]
             rows[name] = dict(closed=c.closed, ntb_mm2=round(ntb.symmetric_difference_mm2, 1),
@@ -48,12 +50,11 @@ def main():
                               sfp_median_mm2=round(float(np.median(sfp)), 1),
                               gain_best=round(1 - min(sfp) / ntb.symmetric_difference_mm2, 3),
                               gain_median=round(1 - float(np.median(sfp)) /
-                                                ntb.symmetric_difference_mm2, 3),
-                              sag_end_mm=round(sag, 1))
+                                                ntb.symmetric_difference_mm2, 3))
             print(json.dumps({"young_pa": young, name: rows[name]}), flush=True)
         gains = [r["gain_best"] for r in rows.values()]
         out[f"{young:g}"] = dict(
-            contours=rows, mean_gain_best=round(float(np.mean(gains)), 3),
+            settled_sag=sag, contours=rows, mean_gain_best=round(float(np.mean(gains)), 3),
             mean_gain_median=round(float(np.mean([r["gain_median"] for r in rows.values()])), 3),
             sfp_better=int(sum(g > 0 for g in gains)), n=len(gains))
     print(json.dumps(out))

@@ -262,3 +262,13 @@ def test_plan_path_orders_and_reverses_strokes():
                                   TESTBED["I"].path())
     with pytest.raises(ValueError):
         plan_path(segments, (0, 1), reverse=False)
+
+
+def test_shipped_testbed_files_match_the_builtin_testbed():
+    from pathlib import Path
+
+    from mdrlt.contours import get_testbed, load_contour
+    folder = Path(__file__).parents[1] / "assets" / "testbed"
+    for name, c in get_testbed().items():
+        f = load_contour(folder / f"{name}.json")
+        assert f.closed == c.closed and np.allclose(f.points, c.points, atol=1e-6), name

@@ -1,0 +1,78 @@
+"""The command line: JSON output, and bad input exits 2 with one line naming the problem."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mdrlt.cli import main
+
+
+def write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+BAD = {
+    "missing file": (lambda d: str(d / "nope.json"), "nope.json"),
+    "unknown format": (lambda d: write(d, "c.txt", "1 2"), "c.txt"),
+    "one point": (lambda d: write(d, "one.json", '{"closed": false, "points": [[0, 50]]}'),
+                  "one.json"),
+    "outside the sheet": (lambda d: write(
+        d, "out.json", '{"closed": false, "points": [[50, 100], [150, 0]]}'), "out.json"),
+    "self-intersecting": (lambda d: write(
+        d, "x.json", '{"closed": true, "points": [[20,20],[80,80],[80,20],[20,80],[20,20]]}'),
+        "x.json"),
+    "closed does not close": (lambda d: write(
+        d, "open.json", '{"closed": true, "points": [[20,20],[80,20],[80,80]]}'), "open.json"),
+    "NaN": (lambda d: write(d, "nan.json", '{"closed": false, "points": [[50,100],[NaN,0]]}'),
+            "nan.json"),
+    "unknown testbed name": (lambda d: "ZZ", "ZZ"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_contour_exits_2_with_one_line(case, tmp_path, capsys):
+    make, named = BAD[case]
+    code = main(["cut", make(tmp_path), "--trials", "1", "--json"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and named in err and "Traceback" not in err
+
+
+def test_unknown_method_and_bad_trials_exit_2(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["cut", "A", "--method", "magic"])
+    assert e.value.code == 2 and "magic" in capsys.readouterr().err
+    assert main(["cut", "A", "--trials", "0"]) == 2
+    assert "--trials" in capsys.readouterr().err
+
+
+def test_console_script_gives_no_traceback(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "mdrlt.cli", "cut", str(tmp_path / "x.npz")],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "Traceback" not in p.stderr and "x.npz" in p.stderr
+
+
+def test_cut_json_schema(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
+    assert main(["cut", "H", "--method", "ntb", "--trials", "2", "--seed", "4", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"contour", "method", "seed", "trials", "mean_symmetric_difference_mm2",
+            "std_symmetric_difference_mm2"} <= set(out)
+    assert out["seed"] == 4 and len(out["trials"]) == 2
+    assert set(out["trials"][0]) >= {"symmetric_difference_mm2", "lattice_score", "pieces",
+                                     "cut_length_mm", "unstable"}
+
+
+def test_contours_list_and_show(tmp_path, capsys):
+    assert main(["contours", "list", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in rows] == list("ABCDEFGHIJKLMN")
+    png = tmp_path / "a.png"
+    assert main(["contours", "show", "A", "--no-order", "--png", str(png), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert len(info["segments"]) == 2 and len(info["joint_points_mm"]) == 2
+    assert png.stat().st_size > 1000
