@@ -67,8 +67,14 @@ def cmd_cut(args) -> int:
     c = _load(args.contour)
     if args.trials < 1:
         raise MdrltError(f"--trials must be at least 1, got {args.trials}")
-    run = run_baseline(c, args.method, trials=args.trials, seed=args.seed, config=Config(),
-                       candidates=args.candidates, quiet=args.json)
+    if args.method in LEARNED:
+        if not args.run:
+            raise MdrltError(f"--method {args.method} needs --run DIR (from `mdrlt search`)")
+        from mdrlt.search.sdrlt import cut_with_run
+        run = cut_with_run(c, args.run, args.trials, args.seed)
+    else:
+        run = run_baseline(c, args.method, trials=args.trials, seed=args.seed, config=Config(),
+                           candidates=args.candidates, quiet=args.json)
     out = run.to_json()
     if args.json:
         print(json.dumps(out))
@@ -81,6 +87,52 @@ def cmd_cut(args) -> int:
                   f"{'UNSTABLE' if t['unstable'] else ''}")
         print(f"  mean {out['mean_symmetric_difference_mm2']:.1f} mm² ± "
               f"{out['std_symmetric_difference_mm2']:.1f}")
+    return 0
+
+
+LEARNED = ("sdrlt",)
+
+
+def _pinch(args, contour):
+    x, y = args.pinch
+    w, h = contour.sheet_mm
+    if not (0 <= x <= w and 0 <= y <= h):
+        raise MdrltError(f"--pinch ({x:g}, {y:g}) mm is off the {w:g} x {h:g} mm sheet")
+    return (x, y)
+
+
+def cmd_train(args) -> int:
+    from mdrlt.envs.suite import TensionTaskConfig
+    from mdrlt.train import TrainConfig, train_policy
+    c = _load(args.contour)
+    task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment)
+    kw = dict(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
+              gamma=args.gamma, seed=args.seed)
+    if args.workers:
+        kw["n_envs"] = args.workers
+    for k in ("iterations", "batch"):
+        if kw[k] < 1:
+            raise MdrltError(f"--{k} must be at least 1")
+    from mdrlt.envs.suite import TensionTask
+    TensionTask(c, task)  # checks the segment and pinch before any work starts
+    summary = train_policy(c, task, TrainConfig(**kw), args.out, quiet=args.json)
+    print(json.dumps(summary) if args.json else
+          f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "
+          f"{summary['first_mean_score_mm2']:.1f} -> {summary['last_mean_score_mm2']:.1f} mm²)")
+    return 0
+
+
+def cmd_search(args) -> int:
+    c = _load(args.contour)
+    if args.variant != "sdrlt":
+        raise MdrltError(f"--variant {args.variant} is not implemented yet; use sdrlt")
+    from mdrlt.search.sdrlt import run_sdrlt
+    sel = run_sdrlt(c, args.out, profile=args.profile, seed=args.seed, n_envs=args.workers,
+                    quiet=args.json)
+    print(json.dumps(sel) if args.json else
+          f"best pinch point {sel['pinch_mm']} ({sel['best_symmetric_difference_mm2']} mm², "
+          f"{sel['candidates_trained']} candidates); cut it with: mdrlt cut {args.contour} "
+          f"--method sdrlt --run {args.out}")
     return 0
 
 
@@ -103,14 +155,41 @@ def build_parser() -> argparse.ArgumentParser:
 
     cut = sub.add_parser("cut", help="cut a contour with a method over seeded trials")
     cut.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    cut.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp"],
-                     help="ntb: no gripper; sfp: fixed pinch, no tension; stp: analytic tension")
+    cut.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp", *LEARNED],
+                     help="ntb: no gripper; sfp: fixed pinch, no tension; stp: analytic "
+                          "tension; sdrlt: the learned policy of a search run (--run)")
+    cut.add_argument("--run", help="search run directory (for learned methods)")
     cut.add_argument("--trials", type=int, default=10, help="varied trials (default 10)")
     cut.add_argument("--seed", type=int, default=0)
     cut.add_argument("--candidates", type=int, default=10,
                      help="pinch-point candidates sfp/stp choose from (default 10)")
     cut.add_argument("--json", action="store_true", help="print one JSON object, no progress")
     cut.set_defaults(func=cmd_cut)
+
+    tr = sub.add_parser("train", help="train one pinch point's TRPO tensioning policy")
+    tr.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    tr.add_argument("--pinch", type=float, nargs=2, required=True, metavar=("X", "Y"),
+                    help="pinch point in mm (sheet frame)")
+    tr.add_argument("--segment", type=int, help="learn on this segment only (cutting order)")
+    tr.add_argument("--iterations", type=int, default=20)
+    tr.add_argument("--batch", type=int, default=500, help="environment steps per iteration")
+    tr.add_argument("--step-size", type=float, default=0.01, help="TRPO KL bound")
+    tr.add_argument("--gamma", type=float, default=1.0)
+    tr.add_argument("--workers", type=int, help="environment processes (default: the cores)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    tr.add_argument("--json", action="store_true")
+    tr.set_defaults(func=cmd_train)
+
+    se = sub.add_parser("search", help="search pinch points and train their policies")
+    se.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    se.add_argument("--variant", default="sdrlt", choices=["sdrlt"])
+    se.add_argument("--profile", default="quick", choices=["quick", "paper"])
+    se.add_argument("--workers", type=int, help="environment processes (default: the cores)")
+    se.add_argument("--seed", type=int, default=0)
+    se.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    se.add_argument("--json", action="store_true")
+    se.set_defaults(func=cmd_search)
     return p
 
 

@@ -75,7 +75,7 @@ class TrialVariation:
 
     young_rel_std: float = 0.1  #: relative std of the membrane stiffness (gauze batch to batch)
     mass_rel_std: float = 0.05  #: relative std of the sheet mass (wetness)
-    trajectory_noise_mm: float = 0.3  #: std of a smooth lateral error of the scissor's path
+    trajectory_noise_mm: float = 0.1  #: std of a smooth lateral error of the scissor's path
 
     @staticmethod
     def none() -> "TrialVariation":

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 
 from mdrlt.config import Config, TrialVariation
 from mdrlt.contours import Contour, plan_path, split_segments
@@ -104,6 +105,12 @@ class Episode:
         self.stroke, self.index = 0, 0
         self._material = [[] for _ in self.strokes]
         self._prev = None
+        self.cut_log: list[tuple[int, np.ndarray | None]] = []  #: (stroke, rest cut or None)
+
+    @property
+    def last_cut_mm(self):
+        """Rest position (mm) of the most recent cut in this stroke, or None."""
+        return self._prev
 
     def _grasp(self, point):
         if point is None:
@@ -147,6 +154,9 @@ class Episode:
         mat = self.sim.cut_at(self.blade_mm, self._prev)
         self._prev = mat
         self._material[self.stroke].append(np.full(2, np.nan) if mat is None else mat)
+        self.cut_log.append((self.stroke, mat))
+        self.last_step_error_mm = (None if mat is None else
+                                   mat - self.strokes[self.stroke][self.index])
         self.sim.step(self.config.cut.steps_per_point)
         self.index += 1
         if self.index >= len(self.trajectory[self.stroke]):
@@ -161,25 +171,38 @@ class Episode:
         if nxt != cur:
             self._grasp(nxt)
 
-    def run(self, controller=None) -> "EpisodeResult":
-        """Cut to the end; `controller(episode)` returns a gripper displacement (mm) or None."""
-        while not self.done:
+    def run(self, controller=None, until_stroke: int | None = None) -> "EpisodeResult | None":
+        """Cut to the end (or up to stroke `until_stroke`, then return None);
+        `controller(episode)` returns a gripper displacement (mm) or None."""
+        while not self.done and (until_stroke is None or self.stroke < until_stroke):
             if controller is not None:
                 d = controller(self)
                 if d is not None:
                     self.move_gripper(d)
             self.step()
-        return self.result()
+        return self.result() if self.done else None
 
     # ----------------------------------------------------------------- results
-    def material_path(self) -> np.ndarray:
-        """The actual cut in rest coordinates, strokes put back in contour order (NaN = gap)."""
+    def material_path(self, cut_strokes: int | None = None) -> np.ndarray:
+        """The actual cut in rest coordinates, strokes put back in contour order (NaN = gap);
+        strokes from `cut_strokes` on (in cutting order) are taken as planned."""
         by_segment = {}
         for k, seg in enumerate(self.plan.order):
-            pts = np.array(self._material[k]).reshape(-1, 2)
+            done = cut_strokes is None or k < cut_strokes
+            pts = self.stroke_material(k) if done else self.strokes[k]
             by_segment[seg] = pts[::-1] if self.plan.reverse else pts
         parts = [by_segment[i] for i in sorted(by_segment)]
         return np.vstack(parts) if parts else np.zeros((0, 2))
+
+    def stroke_material(self, stroke: int) -> np.ndarray:
+        """(K, 2) rest positions (mm) cut so far in a stroke, NaN where nothing was cut."""
+        return np.array(self._material[stroke]).reshape(-1, 2)
+
+    def partial_symmetric_difference_mm2(self, cut_strokes: int) -> float:
+        """The symmetric difference (mm²) if the first `cut_strokes` strokes are as cut and the
+        rest were cut ideally: a stroke's share of the score is the change it makes."""
+        from mdrlt.scoring import symmetric_difference_mm2
+        return symmetric_difference_mm2(self.contour, self.material_path(cut_strokes))[0]
 
     def result(self) -> EpisodeResult:
         path = self.material_path()

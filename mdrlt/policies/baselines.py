@@ -25,9 +25,9 @@ class AnalyticTension:
     gain: float = 1.0
 
     def __call__(self, episode):
-        if episode.grasp_point_mm is None or episode._prev is None:
+        if episode.grasp_point_mm is None or episode.last_cut_mm is None:
             return None
-        error = shapely.distance(episode.contour.line, shapely.Point(episode._prev))
+        error = shapely.distance(episode.contour.line, shapely.Point(episode.last_cut_mm))
         traj = episode.trajectory[episode.stroke]
         i = min(episode.index, len(traj) - 1)
         tangent = traj[min(i + 1, len(traj) - 1)] - traj[max(i - 1, 0)]

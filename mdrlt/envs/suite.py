@@ -1,0 +1,283 @@
+"""The tensioning MDP as a dm_control suite domain.
+
+`load("contour_a", task_kwargs={"pinch_mm": (50, 60)})` returns a `control.Environment` whose
+episode cuts testbed contour A (or one segment of it) while the agent moves the gripper.
+
+MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2):
+- actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
+  "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`; a move that would
+  take the gripper beyond `max_gripper_displacement_mm` from its grasp point is ignored.
+- observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
+  rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
+  from its planned rest position), `lookahead` (the next trajectory points relative to the
+  blade), `progress` (fraction of the stroke and of the episode's strokes done).
+- reward: dense, minus the deviation area added by each step (trapezoid rule on the cut's
+  distance to the ideal contour, mm²), with a terminal correction so the return is exactly
+  minus the episode's score: the whole contour's symmetric difference (mm²), or for a segment
+  episode the change in it that the segment makes (later segments taken as ideally cut).
+- an episode is one segment (`segment=k`, the earlier ones cut first without tension) or the
+  whole contour (`segment=None`); discount 1.
+"""
+
+from __future__ import annotations
+
+import collections
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import shapely
+from dm_control.mujoco import engine, wrapper
+from dm_control.rl import control
+from dm_control.suite import base
+from dm_control.utils import containers
+from dm_env import specs
+
+from mdrlt.config import Config
+from mdrlt.contours import Contour, load_contour, split_segments, testbed_names
+from mdrlt.episode import CutPlan, Episode
+from mdrlt.errors import MdrltError
+from mdrlt.sim.simulator import CuttingSim
+
+SUITE = containers.TaggedTasks()
+_MOVES = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1]], float)
+
+
+@dataclass(frozen=True)
+class TensionTaskConfig:
+    """What the agent tensions: the pinch point, fixed pins, segment, and the MDP's shape."""
+
+    pinch_mm: tuple[float, float] | None = None  #: default: the sheet point nearest the contour's centroid
+    fixed_pins_mm: tuple[tuple[float, float], ...] = ()
+    segment: int | None = None  #: stroke (in cutting order) to learn; None = whole contour
+    order: tuple[int, ...] | None = None  #: cutting order; default: the contour's own
+    reverse: bool = False
+    points_per_action: int = 2
+    n_fiducials: int = 12
+    lookahead: int = 3
+    discrete: bool = True
+    stay: bool = True
+    move_mm: float = 1.0
+    config: Config = field(default_factory=Config)
+
+
+class Physics(engine.Physics):
+    """dm_control physics of one cutting episode; `step` advances one trajectory point."""
+
+    episode: Episode
+
+    @classmethod
+    def for_episode(cls, episode: Episode) -> "Physics":
+        physics = cls(wrapper.MjData(episode.sim.data))
+        physics._warnings_cause_exception = False  # instability is flagged by the episode
+        physics.episode = episode
+        return physics
+
+    def step(self, nstep: int = 1):
+        for _ in range(nstep):
+            if not self.episode.done:
+                self.episode.step()
+
+    def vertex_positions_mm(self) -> np.ndarray:
+        return self.episode.sim.vertex_positions_mm()
+
+    def gripper_displacement_mm(self) -> np.ndarray:
+        return self.episode.gripper_displacement_mm()
+
+    def scissor_mm(self) -> np.ndarray:
+        return self.episode.sim.data.mocap_pos[self.episode.sim._scissor] * 1000.0
+
+    def cut_progress(self) -> np.ndarray:
+        e = self.episode
+        n = len(e.trajectory)
+        if e.done:
+            return np.array([1.0, 1.0])
+        return np.array([e.index / len(e.trajectory[e.stroke]), e.stroke / n])
+
+
+class TensionTask(base.Task):
+    """Learn to move the gripper so the scissor's cut follows the contour."""
+
+    def __init__(self, contour: Contour, cfg: TensionTaskConfig, random=None):
+        super().__init__(random=random)
+        self.contour, self.cfg = contour, cfg
+        n_seg = len(split_segments(contour))
+        order = cfg.order if cfg.order is not None else tuple(range(n_seg))
+        if sorted(order) != list(range(n_seg)):
+            raise MdrltError(f"order {order} is not a permutation of the {n_seg} segments")
+        if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
+            raise MdrltError(f"segment {cfg.segment} out of range: contour {contour.name} has "
+                             f"{n_seg} segments (0..{n_seg - 1})")
+        pinch = cfg.pinch_mm if cfg.pinch_mm is not None else _default_pinch(contour)
+        w, h = contour.sheet_mm
+        if not (0 <= pinch[0] <= w and 0 <= pinch[1] <= h):
+            raise MdrltError(f"pinch point ({pinch[0]:g}, {pinch[1]:g}) mm is off the "
+                             f"{w:g} x {h:g} mm sheet")
+        self.plan = CutPlan(order, cfg.reverse, tuple(cfg.fixed_pins_mm)).with_pinch(pinch)
+        self.first = cfg.segment or 0
+        self.last = cfg.segment if cfg.segment is not None else n_seg - 1
+        self._episode: Episode | None = None
+        self._line = contour.line
+        shapely.prepare(self._line)
+
+    # ------------------------------------------------------------------ setup
+    def make_physics(self, sim: CuttingSim | None = None) -> Physics:
+        self._episode = Episode(self.contour, self.plan, self.cfg.config, sim=sim)
+        self._fiducials = self._pick_fiducials()
+        return Physics.for_episode(self._episode)
+
+    def _pick_fiducials(self) -> np.ndarray:
+        e = self._episode
+        path = np.vstack(e.strokes[self.first:self.last + 1])
+        idx = np.linspace(0, len(path) - 1, self.cfg.n_fiducials).round().astype(int)
+        free = np.flatnonzero(e.sim.mesh.vert_body > 0)
+        rest = e.sim.mesh.rest_mm[free]
+        picked = []
+        for p in path[idx]:
+            order = np.argsort(np.linalg.norm(rest - p, axis=1))
+            picked.append(next(free[j] for j in order if free[j] not in picked))
+        return np.array(picked)
+
+    #: (seed, trial) for the next episode's variation; None draws a seed from `self.random`
+    next_variation: tuple[int, int] | None = None
+
+    def initialize_episode(self, physics: Physics):
+        e = physics.episode
+        if self.next_variation is not None:
+            (e.seed, e.trial), self.next_variation = self.next_variation, None
+        else:
+            e.seed, e.trial = int(self.random.randint(2 ** 31 - 1)), 0
+        e.reset()
+        e.run(until_stroke=self.first)  # earlier segments: cut without tension
+        self._start_score = (e.partial_symmetric_difference_mm2(self.first)
+                             if self.cfg.segment is not None else 0.0)
+        self._accumulated = 0.0
+        self._last_dist, self._last_stroke = None, -1
+        self._cursor = len(e.cut_log)
+        super().initialize_episode(physics)
+
+    # ----------------------------------------------------------------- acting
+    def action_spec(self, physics):
+        if self.cfg.discrete:
+            return specs.DiscreteArray(5 if self.cfg.stay else 4, name="move")
+        return specs.BoundedArray((2,), np.float64, -1.0, 1.0, name="move")
+
+    def before_step(self, action, physics: Physics):
+        e = physics.episode
+        if self.cfg.discrete:
+            move = _MOVES[int(action) + (0 if self.cfg.stay else 1)]
+        else:
+            move = np.clip(np.asarray(action, float), -1, 1)
+        move = move * self.cfg.move_mm
+        d = e.gripper_displacement_mm()[:2] + move
+        if np.linalg.norm(d) <= e.config.cut.max_gripper_displacement_mm + 1e-9:
+            e.move_gripper(d)
+
+    # ------------------------------------------------------------- observing
+    def get_observation(self, physics: Physics):
+        e = physics.episode
+        sim = e.sim
+        x = sim.vertex_positions_mm()[self._fiducials]
+        rest = np.column_stack([sim.mesh.rest_mm[self._fiducials], np.zeros(len(self._fiducials))])
+        obs = collections.OrderedDict()
+        obs["fiducials"] = ((x - rest) / 10.0).ravel()
+        obs["gripper"] = e.gripper_displacement_mm() / 10.0
+        err = getattr(e, "last_step_error_mm", None)
+        obs["cut_error"] = np.zeros(2) if err is None or e.index == 0 else err / 10.0
+        obs["lookahead"] = self._lookahead(e) / 10.0
+        obs["progress"] = physics.cut_progress()
+        return obs
+
+    def _lookahead(self, e: Episode) -> np.ndarray:
+        out = np.zeros((self.cfg.lookahead, 2))
+        if e.done:
+            return out.ravel()
+        traj = e.trajectory[e.stroke]
+        here = traj[e.index]
+        ahead = traj[e.index + 1:e.index + 1 + self.cfg.lookahead]
+        out[:len(ahead)] = ahead - here
+        return out.ravel()
+
+    # -------------------------------------------------------------- rewarding
+    def get_reward(self, physics: Physics) -> float:
+        e = physics.episode
+        total = self._dense_area(e)
+        if self._finished(e):
+            final = (e.partial_symmetric_difference_mm2(self.last + 1) - self._start_score
+                     if self.cfg.segment is not None else e.result().symmetric_difference_mm2)
+            total = final  # the terminal correction: the return is exactly -score
+        r = -(total - self._accumulated)
+        self._accumulated = total
+        return float(r)
+
+    def _dense_area(self, e: Episode) -> float:
+        """Deviation area so far (mm²): trapezoids of the cut's distance to the contour over
+        the cuts made since the last reward; a gap or a new stroke restarts the trapezoids."""
+        area, step = self._accumulated, e.config.cut.step_mm
+        for stroke, m in e.cut_log[self._cursor:]:
+            if m is None or stroke != self._last_stroke:
+                self._last_dist = None
+            if m is not None:
+                dist = float(shapely.distance(self._line, shapely.Point(m)))
+                if self._last_dist is not None:
+                    area += 0.5 * (dist + self._last_dist) * step
+                self._last_dist = dist
+            self._last_stroke = stroke
+        self._cursor = len(e.cut_log)
+        return area
+
+    def _finished(self, e: Episode) -> bool:
+        return e.done or e.stroke > self.last
+
+    def get_termination(self, physics: Physics):
+        if self._finished(physics.episode):
+            return 1.0  # discount 1: the return is the undiscounted sum
+        return None
+
+
+def _default_pinch(contour: Contour) -> tuple[float, float]:
+    c = contour.ideal_region().centroid if contour.closed else contour.line.centroid
+    return (float(c.x), float(c.y))
+
+
+def make_environment(contour: Contour, task_kwargs: dict | None = None,
+                     environment_kwargs: dict | None = None, random=None) -> control.Environment:
+    """A dm_control environment for any contour."""
+    kw = dict(task_kwargs or {})
+    cfg = kw.pop("cfg", None) or TensionTaskConfig()
+    cfg = replace(cfg, **kw)
+    task = TensionTask(contour, cfg, random=random)
+    physics = task.make_physics()
+    env_kw = dict(environment_kwargs or {})
+    env_kw.setdefault("n_sub_steps", cfg.points_per_action)
+    env_kw.setdefault("time_limit", float("inf"))
+    return control.Environment(physics, task, **env_kw)
+
+
+def _register(name: str):
+    def task(task_kwargs=None, environment_kwargs=None, random=None):
+        return make_environment(load_contour(name), task_kwargs, environment_kwargs, random)
+    task.__name__ = f"contour_{name.lower()}"
+    task.__doc__ = f"Tension while cutting testbed contour {name}."
+    SUITE.add("testbed", "closed" if load_contour(name).closed else "open")(task)
+
+
+for _n in testbed_names():
+    _register(_n)
+
+
+@SUITE.add("file")
+def contour_file(path: str, task_kwargs=None, environment_kwargs=None, random=None):
+    """Tension while cutting the contour in a JSON or Berkeley .npz file."""
+    return make_environment(load_contour(path), task_kwargs, environment_kwargs, random)
+
+
+ALL_TASKS = tuple(SUITE.keys())
+
+
+def load(task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None,
+         random=None, **extra) -> control.Environment:
+    """Load a task by name (`ALL_TASKS`), dm_control style."""
+    if task_name not in SUITE:
+        raise MdrltError(f"unknown task {task_name!r}; choose from {', '.join(ALL_TASKS)}")
+    return SUITE[task_name](task_kwargs=task_kwargs, environment_kwargs=environment_kwargs,
+                            random=random, **extra)

@@ -1,0 +1,1 @@
+"""Pinch-point searches: SDRLT (one policy per sampled point) and, later, MDRLT."""

@@ -1,0 +1,218 @@
+"""TRPO training of one pinch point's tensioning policy (sb3-contrib), resumable.
+
+A run directory holds `config.json`, `checkpoints/iter_NNNN.zip` (one per iteration),
+`progress.csv` (iteration, timesteps, mean_return, mean_score_mm2, wall_s), TensorBoard logs in
+`tb/`, and the final `policy.zip`. Rerunning the same command resumes from the last checkpoint.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mdrlt.contours import Contour
+from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.errors import MdrltError
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """TRPO settings; the defaults are the seed's (20 iterations x 500 steps, KL 0.01, gamma 1)."""
+
+    iterations: int = 20
+    batch: int = 500  #: environment steps per iteration, over all workers
+    step_size: float = 0.01  #: TRPO's KL bound (sb3-contrib `target_kl`)
+    gamma: float = 1.0
+    gae_lambda: float = 1.0  #: 1: advantages are Monte-Carlo returns minus the value baseline
+    net_arch: tuple[int, ...] = (32, 32)  #: tanh MLP, like the Berkeley runs
+    n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
+    seed: int = 0
+
+
+def _task_json(task: TensionTaskConfig) -> dict:
+    return asdict(task)
+
+
+def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: int):
+    """`n_envs` environments, in subprocesses when more than one (one sheet per process)."""
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from mdrlt.envs.gym_env import PatternCuttingEnv
+    kw = {k: v for k, v in vars(task).items()}
+
+    def factory(i):
+        def make():
+            env = Monitor(PatternCuttingEnv(contour, **kw), info_keywords=("score_mm2",))
+            env.reset(seed=seed + i)
+            return env
+        return make
+
+    fns = [factory(i) for i in range(n_envs)]
+    venv = SubprocVecEnv(fns, start_method="fork") if n_envs > 1 else DummyVecEnv(fns)
+    venv.seed(seed)
+    return venv
+
+
+def _latest_checkpoint(out: Path) -> tuple[int, Path | None]:
+    cps = sorted((out / "checkpoints").glob("iter_*.zip"))
+    if not cps:
+        return 0, None
+    return int(cps[-1].stem.split("_")[1]), cps[-1]
+
+
+def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, out_dir,
+                 quiet: bool = False) -> dict:
+    """Train (or resume training) one tensioning policy; returns a summary dict."""
+    import torch
+    from sb3_contrib import TRPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm.auto import tqdm
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = dict(contour=contour.name, contour_points=np.round(contour.points, 6).tolist(),
+                closed=contour.closed, task=_task_json(task),
+                train={k: v for k, v in asdict(cfg).items() if k != "n_envs"})
+    cfg_path = out / "config.json"
+    if cfg_path.exists():
+        old = json.loads(cfg_path.read_text())
+        if old.get("task") != json.loads(json.dumps(meta["task"])) or \
+                old.get("train") != json.loads(json.dumps(meta["train"])) or \
+                old.get("contour_points") != meta["contour_points"]:
+            raise MdrltError(f"{out}: holds a training run with other settings; "
+                             "use another --out or delete it")
+    else:
+        _write_json(cfg_path, meta)
+    if (out / "policy.zip").exists() and _latest_checkpoint(out)[0] >= cfg.iterations:
+        return _summary(out, resumed_from=cfg.iterations)
+
+    torch.set_num_threads(1)
+    n_envs = max(1, cfg.n_envs)
+    if cfg.batch % n_envs:
+        raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
+    venv = make_vec_env(contour, task, n_envs, cfg.seed)
+    done, ckpt = _latest_checkpoint(out)
+    try:
+        if ckpt is not None:
+            model = TRPO.load(ckpt, env=venv, tensorboard_log=str(out / "tb"))
+        else:
+            model = TRPO("MlpPolicy", venv, n_steps=cfg.batch // n_envs,
+                         batch_size=cfg.batch, gamma=cfg.gamma,
+                         gae_lambda=cfg.gae_lambda, target_kl=cfg.step_size, seed=cfg.seed,
+                         policy_kwargs=dict(net_arch=list(cfg.net_arch),
+                                            activation_fn=torch.nn.Tanh),
+                         tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
+
+        class Episodes(BaseCallback):
+            def _on_step(self) -> bool:
+                for info in self.locals["infos"]:
+                    if "episode" in info:
+                        rows.append((info["episode"]["r"], info.get("score_mm2", np.nan)))
+                return True
+
+        bar = tqdm(total=cfg.iterations, initial=done, desc=f"{contour.name}: TRPO",
+                   unit="it", disable=quiet)
+        for it in range(done + 1, cfg.iterations + 1):
+            rows: list = []
+            t0 = time.perf_counter()
+            model.learn(total_timesteps=cfg.batch, reset_num_timesteps=False,
+                        callback=Episodes(), tb_log_name="trpo", progress_bar=False)
+            ret = float(np.mean([r for r, _ in rows])) if rows else float("nan")
+            score = float(np.nanmean([s for _, s in rows])) if rows else float("nan")
+            _append_progress(out, dict(iteration=it, timesteps=int(model.num_timesteps),
+                                       mean_return=round(ret, 4), mean_score_mm2=round(score, 4),
+                                       episodes=len(rows),
+                                       wall_s=round(time.perf_counter() - t0, 3)))
+            tmp = out / "checkpoints" / f".iter_{it:04d}.tmp.zip"
+            tmp.parent.mkdir(exist_ok=True)
+            model.save(tmp)
+            os.replace(tmp, out / "checkpoints" / f"iter_{it:04d}.zip")
+            bar.update()
+            bar.set_postfix(score_mm2=f"{score:.1f}")
+        bar.close()
+        tmp = out / ".policy.tmp.zip"
+        model.save(tmp)
+        os.replace(tmp, out / "policy.zip")
+    finally:
+        venv.close()
+    return _summary(out, resumed_from=done)
+
+
+def _write_json(path: Path, obj):
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=1))
+    os.replace(tmp, path)
+
+
+def _append_progress(out: Path, row: dict):
+    path = out / "progress.csv"
+    rows = read_progress(out)
+    rows = [r for r in rows if int(r["iteration"]) < row["iteration"]] + [row]
+    tmp = out / ".progress.tmp.csv"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(row))
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, path)
+
+
+def read_progress(out) -> list[dict]:
+    path = Path(out) / "progress.csv"
+    if not path.exists():
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def _summary(out: Path, resumed_from: int) -> dict:
+    rows = read_progress(out)
+    return dict(out=str(out), policy=str(out / "policy.zip"), iterations=len(rows),
+                resumed_from_iteration=resumed_from,
+                first_mean_score_mm2=float(rows[0]["mean_score_mm2"]) if rows else None,
+                last_mean_score_mm2=float(rows[-1]["mean_score_mm2"]) if rows else None,
+                wall_s=round(sum(float(r["wall_s"]) for r in rows), 2))
+
+
+def load_policy(path):
+    """A saved TRPO policy; a clear error if the file is missing or unreadable."""
+    from sb3_contrib import TRPO
+    p = Path(path)
+    if p.is_dir():
+        p = p / "policy.zip"
+    if not p.is_file():
+        raise MdrltError(f"{p}: no such policy file")
+    try:
+        return TRPO.load(p, device="cpu")
+    except Exception as e:  # noqa: BLE001 (zip, pickle, torch errors all mean "unreadable")
+        raise MdrltError(f"{p}: not a readable policy file ({type(e).__name__})") from None
+
+
+def evaluate_policy(policy, contour: Contour, task: TensionTaskConfig, trials: int, seed: int,
+                    deterministic: bool = False) -> list:
+    """Cut the contour `trials` times with the policy; trial t replays the baselines' trial t
+    (same sheet variation and scissor noise). Returns `EpisodeResult`s.
+
+    By default actions are sampled from the policy, as in training (seeded per trial): after
+    the seed's 20 TRPO iterations the policy is still stochastic, and its arg-max can be a
+    constant push that TRPO never evaluated."""
+    import torch
+
+    from mdrlt.envs.gym_env import PatternCuttingEnv
+    env = PatternCuttingEnv(contour, **vars(task))
+    out = []
+    for t in range(trials):
+        torch.manual_seed(int(np.random.SeedSequence([seed, t]).generate_state(1)[0]))
+        obs, _ = env.reset(options={"variation": (seed, t)})
+        done = False
+        while not done:
+            action, _ = policy.predict(obs, deterministic=deterministic)
+            obs, _, done, _, _ = env.step(action)
+        out.append(env.episode.result())
+    return out
