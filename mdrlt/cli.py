@@ -70,8 +70,8 @@ def cmd_cut(args) -> int:
     if args.method in LEARNED:
         if not args.run:
             raise MdrltError(f"--method {args.method} needs --run DIR (from `mdrlt search`)")
-        from mdrlt.search.sdrlt import cut_with_run
-        run = cut_with_run(c, args.run, args.trials, args.seed)
+        from mdrlt.search.multipoint import cut_with_run
+        run = cut_with_run(c, args.run, args.method, args.trials, args.seed)
     else:
         run = run_baseline(c, args.method, trials=args.trials, seed=args.seed, config=Config(),
                            candidates=args.candidates, quiet=args.json)
@@ -90,7 +90,7 @@ def cmd_cut(args) -> int:
     return 0
 
 
-LEARNED = ("sdrlt",)
+LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
 
 
 def _pinch(args, contour):
@@ -124,15 +124,17 @@ def cmd_train(args) -> int:
 
 def cmd_search(args) -> int:
     c = _load(args.contour)
-    if args.variant != "sdrlt":
-        raise MdrltError(f"--variant {args.variant} is not implemented yet; use sdrlt")
-    from mdrlt.search.sdrlt import run_sdrlt
-    sel = run_sdrlt(c, args.out, profile=args.profile, seed=args.seed, n_envs=args.workers,
-                    quiet=args.json)
+    if args.workers is not None and args.workers < 1:
+        raise MdrltError(f"--workers must be at least 1, got {args.workers}")
+    from mdrlt.search.multipoint import run_search
+    sel = run_search(c, args.variant, args.out, profile=args.profile, seed=args.seed,
+                     workers=args.workers, executor=args.executor, ray_address=args.ray_address,
+                     quiet=args.json)
     print(json.dumps(sel) if args.json else
-          f"best pinch point {sel['pinch_mm']} ({sel['best_symmetric_difference_mm2']} mm², "
-          f"{sel['candidates_trained']} candidates); cut it with: mdrlt cut {args.contour} "
-          f"--method sdrlt --run {args.out}")
+          f"pinch points {sel['pinch_points']}, fixed pins {sel['fixed_pins']}: "
+          f"{sel['best_symmetric_difference_mm2']} mm² ({sel['candidates_trained']} candidates, "
+          f"{sel['combinations_evaluated']} combinations); cut with: mdrlt cut {args.contour} "
+          f"--method {args.variant} --run {args.out}")
     return 0
 
 
@@ -183,9 +185,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     se = sub.add_parser("search", help="search pinch points and train their policies")
     se.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    se.add_argument("--variant", default="sdrlt", choices=["sdrlt"])
-    se.add_argument("--profile", default="quick", choices=["quick", "paper"])
-    se.add_argument("--workers", type=int, help="environment processes (default: the cores)")
+    se.add_argument("--variant", default="mdrlt2", choices=list(LEARNED),
+                    help="sdrlt: one pinch point; mdrlt1: one per segment; mdrlt2: plus "
+                         "fixed pins at the joints (default)")
+    se.add_argument("--profile", default="quick", choices=["quick", "paper"],
+                    help="quick: small, for trying and CI; paper: the seed's settings")
+    se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
+    se.add_argument("--executor", default="local", choices=["local", "ray"])
+    se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     se.add_argument("--seed", type=int, default=0)
     se.add_argument("--out", required=True, help="run directory (rerun to resume)")
     se.add_argument("--json", action="store_true")

@@ -52,6 +52,8 @@ class SimConfig:
     servo_kv: float = 2.0  #: N s/m
     pin_slots: int = 8  #: pinch points that can be active at once (fixed pins + gripper)
     weld_solref: tuple[float, float] = (-2e6, -200.0)  #: weld stiffness, damping (MuJoCo solref)
+    #: "kinematic": teleported scissor and gripper; "arm": two dVRK-like PSMs move them
+    tools: Literal["kinematic", "arm"] = "kinematic"
 
 
 @dataclass(frozen=True)

@@ -128,6 +128,9 @@ class MethodRun:
             contour=self.contour.name, method=self.method, seed=self.seed,
             order=list(self.plan.order), reversed=self.plan.reverse,
             pinch_point=None if self.plan.pinch_for(0) is None else list(self.plan.pinch_for(0)),
+            pinch_points=[None if self.plan.pinch_for(k) is None else list(self.plan.pinch_for(k))
+                          for k in range(len(self.plan.order))],
+            fixed_pins=[list(p) for p in self.plan.fixed_pins],
             trials=[t.summary() for t in self.trials],
             mean_symmetric_difference_mm2=round(float(sd.mean()), 3),
             std_symmetric_difference_mm2=round(float(sd.std()), 3))

@@ -30,7 +30,6 @@ class PatternCuttingEnv(gymnasium.Env):
             self.action_space = spaces.Discrete(int(aspec.num_values))
         else:
             self.action_space = spaces.Box(-1.0, 1.0, aspec.shape, np.float32)
-        self._keys = list(self._env.observation_spec())
         dim = sum(int(np.prod(s.shape)) for s in self._env.observation_spec().values())
         self.observation_space = spaces.Box(-np.inf, np.inf, (dim,), np.float32)
         self._return = 0.0
@@ -40,7 +39,8 @@ class PatternCuttingEnv(gymnasium.Env):
         return self._env.physics.episode
 
     def _flat(self, obs) -> np.ndarray:
-        return np.concatenate([np.asarray(obs[k], np.float32).ravel() for k in self._keys])
+        from mdrlt.envs.suite import flatten_observation
+        return flatten_observation(obs)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """options={"variation": (seed, trial)} replays a baseline trial's sheet and noise."""

@@ -73,9 +73,12 @@ class Physics(engine.Physics):
         return physics
 
     def step(self, nstep: int = 1):
+        """Cut up to `nstep` trajectory points; an action never spans two strokes."""
+        stroke = self.episode.stroke
         for _ in range(nstep):
-            if not self.episode.done:
-                self.episode.step()
+            if self.episode.done or self.episode.stroke != stroke:
+                break
+            self.episode.step()
 
     def vertex_positions_mm(self) -> np.ndarray:
         return self.episode.sim.vertex_positions_mm()
@@ -121,9 +124,13 @@ class TensionTask(base.Task):
 
     # ------------------------------------------------------------------ setup
     def make_physics(self, sim: CuttingSim | None = None) -> Physics:
-        self._episode = Episode(self.contour, self.plan, self.cfg.config, sim=sim)
+        return self.bind(Episode(self.contour, self.plan, self.cfg.config, sim=sim))
+
+    def bind(self, episode: Episode) -> Physics:
+        """Observe and act on `episode` (also one this task did not create)."""
+        self._episode = episode
         self._fiducials = self._pick_fiducials()
-        return Physics.for_episode(self._episode)
+        return Physics.for_episode(episode)
 
     def _pick_fiducials(self) -> np.ndarray:
         e = self._episode
@@ -232,6 +239,11 @@ class TensionTask(base.Task):
         if self._finished(physics.episode):
             return 1.0  # discount 1: the return is the undiscounted sum
         return None
+
+
+def flatten_observation(obs) -> np.ndarray:
+    """The observation dict as one float32 vector (in the dict's order)."""
+    return np.concatenate([np.asarray(v, np.float32).ravel() for v in obs.values()])
 
 
 def _default_pinch(contour: Contour) -> tuple[float, float]:

@@ -22,7 +22,7 @@ class AnalyticTension:
     of tracking error (distance of the last cut, in material coordinates, from the ideal
     contour), capped by the episode's maximum displacement."""
 
-    gain: float = 1.0
+    gain: float = 0.3  #: measured best of 0, 0.3, 1, 3 (scripts/stp_gain.py)
 
     def __call__(self, episode):
         if episode.grasp_point_mm is None or episode.last_cut_mm is None:

@@ -9,6 +9,7 @@ from string import Template
 import mujoco
 
 from mdrlt.config import SheetConfig, SimConfig
+from mdrlt.sim.arms import arm_scene
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 SCENE_TEMPLATE = MODELS_DIR / "cutting" / "scene.xml"
@@ -58,8 +59,12 @@ def scene_xml(sheet: SheetConfig, sim: SimConfig) -> str:
 
 @functools.lru_cache(maxsize=8)
 def compile_scene(sheet: SheetConfig, sim: SimConfig) -> mujoco.MjModel:
-    """Compile the scene once per setting; callers must copy it before changing it."""
-    model = mujoco.MjModel.from_xml_string(scene_xml(sheet, sim))
+    """Compile the scene once per setting (with the PSM arms if `sim.tools` is "arm");
+    callers must copy it before changing it."""
+    if sim.tools not in ("kinematic", "arm"):
+        raise ValueError(f"unknown tools {sim.tools!r}; use kinematic or arm")
+    xml = scene_xml(sheet, sim)
+    model = arm_scene(xml) if sim.tools == "arm" else mujoco.MjModel.from_xml_string(xml)
     # Per-vertex air damping (c = m / tau); MJCF's joint damping of flexcomp can't be set per dof.
     gauze = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, "gauze")
     start, num = model.flex_vertadr[gauze], model.flex_vertnum[gauze]

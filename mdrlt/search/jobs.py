@@ -1,0 +1,129 @@
+"""The searches' units of work, picklable for process pools and Ray: train and score one
+candidate pinch point; cut a contour with one learned policy per stroke."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from mdrlt.config import Config, TrialVariation
+from mdrlt.contours import Contour
+from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
+from mdrlt.episode import CutPlan, Episode, EpisodeResult
+from mdrlt.train import TrainConfig, _write_json, load_policy, train_policy
+
+
+def nominal(config: Config) -> Config:
+    return replace(config, variation=TrialVariation.none())
+
+
+@dataclass(frozen=True)
+class CandidateJob:
+    contour: Contour
+    task: TensionTaskConfig
+    train: TrainConfig
+    out_dir: str
+    seed: int
+    index: int
+
+
+def run_candidate(job: CandidateJob) -> dict:
+    """Train the candidate's policy (resuming), score it on a nominal episode, write
+    `result.json` atomically; a candidate already scored is returned as it is."""
+    out = Path(job.out_dir)
+    done = out / "result.json"
+    if done.exists():
+        return {**json.loads(done.read_text()), "resumed": True}
+    summary = train_policy(job.contour, job.task, job.train, out, quiet=True)
+    task = replace(job.task, config=nominal(job.task.config))
+    strokes = _strokes(job.contour, task)
+    tasks = [task if job.task.segment is None or k == job.task.segment else None
+             for k in range(strokes)]
+    policies = [load_policy(out) if t is not None else None for t in tasks]
+    ep = _episode(job.contour, task, job.seed, 0)
+    result = run_policies(ep, tasks, policies, until=job.task.segment)
+    score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
+             - ep.partial_symmetric_difference_mm2(job.task.segment)
+             if job.task.segment is not None else result.symmetric_difference_mm2)
+    res = dict(index=job.index, segment=job.task.segment, pinch_mm=list(job.task.pinch_mm),
+               score_mm2=float(score), unstable=bool(ep.sim.unstable), training=summary)
+    _write_json(done, res)
+    return {**res, "resumed": False}
+
+
+def _strokes(contour: Contour, task: TensionTaskConfig) -> int:
+    return len(TensionTask(contour, task).plan.order)
+
+
+def _episode(contour, task: TensionTaskConfig, seed: int, trial: int,
+             pinch_points=None) -> Episode:
+    t = TensionTask(contour, task)
+    plan = t.plan if pinch_points is None else CutPlan(
+        t.plan.order, t.plan.reverse, t.plan.fixed_pins, tuple(map(tuple, pinch_points)))
+    return Episode(contour, plan, task.config, seed=seed, trial=trial)
+
+
+def run_policies(episode: Episode, tasks: list, policies: list, until: int | None = None,
+                 deterministic: bool = False) -> EpisodeResult | None:
+    """Cut with one (task, policy) per stroke; a stroke without a policy holds its pinch point
+    still. Stops after stroke `until` if given (then returns None). Actions are sampled from
+    the policies with torch seeded by the episode's (seed, trial), so runs reproduce."""
+    import torch
+    torch.manual_seed(int(np.random.SeedSequence([episode.seed, episode.trial]).generate_state(1)[0]))
+    contour = episode.contour
+    bound = [TensionTask(contour, t) if t is not None else None for t in tasks]
+    physics = [b.bind(episode) if b is not None else None for b in bound]
+    while not episode.done and (until is None or episode.stroke <= until):
+        k = episode.stroke
+        task, pol = bound[k], policies[k]
+        if task is None or pol is None:
+            episode.step()
+            continue
+        obs = flatten_observation(task.get_observation(physics[k]))
+        action, _ = pol.predict(obs, deterministic=deterministic)
+        task.before_step(int(action) if task.cfg.discrete else action, physics[k])
+        physics[k].step(task.cfg.points_per_action)
+    return episode.result() if episode.done else None
+
+
+@dataclass(frozen=True)
+class ComboJob:
+    """Cut the whole contour with one trained candidate per stroke (nominal episode)."""
+
+    contour: Contour
+    tasks: tuple  # TensionTaskConfig per stroke (segment = stroke)
+    policy_dirs: tuple  # run directory per stroke
+    seed: int
+    out_path: str
+
+
+def score_combination(job: ComboJob) -> dict:
+    out = Path(job.out_path)
+    if out.exists():
+        return json.loads(out.read_text())
+    tasks = [replace(t, config=nominal(t.config)) for t in job.tasks]
+    ep = _episode(job.contour, tasks[0], job.seed, 0, [t.pinch_mm for t in tasks])
+    r = run_policies(ep, tasks, [load_policy(d) for d in job.policy_dirs])
+    res = dict(pinch_points=[list(t.pinch_mm) for t in tasks],
+               symmetric_difference_mm2=r.symmetric_difference_mm2, unstable=r.unstable)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _write_json(out, res)
+    return res
+
+
+def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
+                 seed: int) -> list[EpisodeResult]:
+    """Cut `trials` varied episodes (trial t replays the baselines' trial t)."""
+    policies = [load_policy(d) for d in policy_dirs]
+    out = []
+    for t in range(trials):
+        ep = _episode(contour, tasks[0], seed, t, [x.pinch_mm for x in tasks])
+        out.append(run_policies(ep, tasks, policies))
+    return out
+
+
+__all__ = ["CandidateJob", "ComboJob", "TrainConfig", "evaluate_run", "run_candidate",
+           "run_policies", "score_combination"]

@@ -1,0 +1,228 @@
+"""MDRLT: multi-point deep-RL tensioning (the seed's method), and SDRLT on the same machinery.
+
+Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
+1. setup: segments and cutting order (exhaustive, `methods.choose_order`); fixed pins by
+   `candidates.fixed_pins`;
+2. local search: per segment, vertices within d of it, M drawn (20 for 2 segments, 10 for
+   more), direct neighbours dropped; one TRPO policy per candidate, trained on that segment
+   with the earlier segments cut first and the fixed pins in place;
+3. evaluation: every combination of one candidate per segment cuts the whole contour (the
+   gripper moves to the next pinch point between segments), bounded by
+   `candidates.bound_combinations` when the product is larger than `max_combinations`;
+4. final: the best combination, with the fixed pins.
+SDRLT: one "segment" (the whole contour), candidates anywhere on the sheet away from it.
+
+Run directory: `manifest.json`, `candidates/S_NN/` (a training run and `result.json` each),
+`combinations/*.json`, `selection.json`. Rerunning the same command resumes.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mdrlt.config import Config
+from mdrlt.contours import Contour, joint_points, split_segments
+from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.errors import MdrltError
+from mdrlt.episode import CutPlan
+from mdrlt.methods import MethodRun, choose_order
+from mdrlt.policies import sample_pinch_candidates
+from mdrlt.search import candidates as cands
+from mdrlt.search.executors import run_jobs
+from mdrlt.search.jobs import CandidateJob, ComboJob, evaluate_run, nominal, run_candidate, \
+    score_combination
+from mdrlt.sim.simulator import CuttingSim
+from mdrlt.train import TrainConfig, _write_json
+
+VARIANTS = ("sdrlt", "mdrlt1", "mdrlt2")
+
+
+@dataclass(frozen=True)
+class SearchProfile:
+    """Search sizes. `paper`: the seed's settings."""
+
+    m_two: int  #: candidates drawn per segment for 2-segment contours (seed: 20)
+    m_more: int  #: ... for more segments (seed: 10)
+    sdrlt_candidates: int  #: SDRLT's candidates (Berkeley: 30)
+    iterations: int
+    batch: int
+    d_frac: float = 0.2  #: local-search radius as a fraction of the sheet side (seed: 100/500)
+    max_combinations: int = 100
+
+
+PROFILES = {
+    "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
+                           max_combinations=8),
+    "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
+}
+
+
+def versions() -> dict:
+    import mujoco
+    import sb3_contrib
+    import stable_baselines3
+    import torch
+
+    import mdrlt
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                cwd=Path(__file__).parent, timeout=5).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    return dict(mdrlt=mdrlt.__version__, mujoco=mujoco.__version__, torch=torch.__version__,
+                stable_baselines3=stable_baselines3.__version__,
+                sb3_contrib=sb3_contrib.__version__, git_commit=commit)
+
+
+def _pt(mesh, v) -> list[float]:
+    return [round(float(x), 6) for x in mesh.rest_mm[v]]
+
+
+def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: int,
+                config: Config, quiet: bool = True) -> dict:
+    """Setup phase and candidate draw (cheap, deterministic): the search's manifest body."""
+    if variant not in VARIANTS:
+        raise MdrltError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
+    plan, _ = choose_order(contour, config, quiet=quiet)
+    mesh = CuttingSim(nominal(config)).mesh
+    rng = np.random.default_rng(seed)
+    segs = split_segments(contour)
+    pins = cands.fixed_pins(contour, joint_points(contour, segs), mesh) \
+        if variant == "mdrlt2" else []
+    if variant == "sdrlt":
+        per_stroke = [[list(p) for p in sample_pinch_candidates(
+            contour, mesh, profile.sdrlt_candidates, rng)]]
+        drawn = per_stroke
+    else:
+        d = profile.d_frac * min(contour.sheet_mm)
+        m = profile.m_two if len(segs) <= 2 else profile.m_more
+        strokes = [s.points for s in (segs[i] for i in plan.order)]
+        per_stroke, drawn = [], []
+        for pts in strokes:
+            b, c = cands.local_candidates(contour, pts, mesh, d, m, rng, exclude=pins)
+            drawn.append([_pt(mesh, v) for v in b])
+            per_stroke.append([_pt(mesh, v) for v in c])
+    return dict(variant=variant, contour=contour.name,
+                contour_points=np.round(contour.points, 6).tolist(), closed=contour.closed,
+                seed=seed, profile=asdict(profile), config=config.to_dict(),
+                order=list(plan.order), reversed=plan.reverse,
+                fixed_pins=[_pt(mesh, v) for v in pins], drawn=drawn, candidates=per_stroke)
+
+
+def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
+    return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
+                             fixed_pins_mm=tuple(tuple(p) for p in manifest["fixed_pins"]),
+                             segment=segment, order=tuple(manifest["order"]),
+                             reverse=manifest["reversed"], config=config)
+
+
+def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", seed: int = 0,
+               config: Config | None = None, workers: int | None = None,
+               executor: str = "local", ray_address: str | None = None,
+               quiet: bool = False) -> dict:
+    """Run (or resume) a search into `out_dir`; returns the search summary (selection.json)."""
+    if profile not in PROFILES:
+        raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
+    config = config or Config()
+    prof = PROFILES[profile]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest = plan_search(contour, variant, prof, seed, config, quiet)
+    path = out / "manifest.json"
+    if path.exists():
+        old = json.loads(path.read_text())
+        old.pop("versions", None)
+        if old != json.loads(json.dumps(manifest)):
+            raise MdrltError(f"{out}: holds a search with other settings; use another --out")
+    else:
+        _write_json(path, {**manifest, "versions": versions()})
+
+    train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed)
+    whole = variant == "sdrlt"
+    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, config), train,
+                         str(out / "candidates" / f"{k}_{i:02d}"), seed, i)
+            for k, stroke in enumerate(manifest["candidates"]) for i, p in enumerate(stroke)]
+    results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
+                       f"{contour.name}: {variant} candidates", quiet)
+    per_stroke = [[(j, r) for j, r in zip(jobs, results) if j.out_dir.split("/")[-1]
+                   .startswith(f"{k}_")] for k in range(len(manifest["candidates"]))]
+
+    if whole:  # each candidate was already scored on the whole contour
+        ok = [(j, r) for j, r in per_stroke[0] if not r["unstable"]] or per_stroke[0]
+        best_job, best = min(ok, key=lambda jr: jr[1]["score_mm2"])
+        chosen, best_score = [best_job], best["score_mm2"]
+        evaluated, bounded = len(per_stroke[0]), False
+    else:
+        scores = [[r["score_mm2"] + (1e9 if r["unstable"] else 0.0) for _, r in s]
+                  for s in per_stroke]
+        kept = cands.bound_combinations(scores, prof.max_combinations)
+        bounded = any(len(k) < len(s) for k, s in zip(kept, per_stroke))
+        combo_jobs = []
+        for pick in itertools.product(*kept):
+            js = [per_stroke[k][i][0] for k, i in enumerate(pick)]
+            key = "-".join(f"{i:02d}" for i in pick)
+            combo_jobs.append((js, ComboJob(contour, tuple(j.task for j in js),
+                                            tuple(j.out_dir for j in js), seed,
+                                            str(out / "combinations" / f"{key}.json"))))
+        combo_res = run_jobs(score_combination, [c for _, c in combo_jobs], executor, workers,
+                             ray_address, f"{contour.name}: combinations", quiet)
+        i_best = select_best([r["symmetric_difference_mm2"] + (1e9 if r["unstable"] else 0.0)
+                              for r in combo_res])
+        chosen = combo_jobs[i_best][0]
+        best_score = combo_res[i_best]["symmetric_difference_mm2"]
+        evaluated = len(combo_jobs)
+    selection = dict(
+        variant=variant, contour=contour.name, segments=len(manifest["order"]),
+        fixed_pins=manifest["fixed_pins"],
+        pinch_points=[list(j.task.pinch_mm) for j in chosen],
+        policies=[str(Path(j.out_dir).relative_to(out)) for j in chosen],
+        order=manifest["order"], reversed=manifest["reversed"],
+        candidates_trained=len(jobs), combinations_evaluated=evaluated,
+        combinations_bounded=bounded,
+        best_symmetric_difference_mm2=round(float(best_score), 3),
+        resumed_candidates=sum(bool(r.get("resumed")) for r in results))
+    _write_json(out / "selection.json", selection)
+    return selection
+
+
+def select_best(scores: list[float]) -> int:
+    """Final phase: the combination with the lowest symmetric difference (first on ties)."""
+    return int(np.argmin(scores))
+
+
+def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
+                 config: Config | None = None) -> MethodRun:
+    """Evaluate a finished search's selection over seeded trials (same JSON as baselines)."""
+    run = Path(run_dir)
+    try:
+        sel = json.loads((run / "selection.json").read_text())
+        man = json.loads((run / "manifest.json").read_text())
+    except FileNotFoundError:
+        raise MdrltError(f"{run}: no finished search here; run `mdrlt search` into it "
+                         "first") from None
+    except ValueError:
+        raise MdrltError(f"{run}: selection.json or manifest.json is damaged") from None
+    if sel.get("variant") != method:
+        raise MdrltError(f"{run}: holds a {sel.get('variant')} search, not {method}")
+    if sel.get("contour") != contour.name:
+        raise MdrltError(f"{run}: was searched for contour {sel.get('contour')!r}, "
+                         f"not {contour.name!r}")
+    config = config or Config()
+    n = len(man["order"])
+    whole = method == "sdrlt"
+    pinches = sel["pinch_points"] * (n if whole else 1)
+    tasks = [_task(man, p, None if whole else k, config) for k, p in enumerate(pinches)]
+    dirs = [run / d for d in (sel["policies"] * (n if whole else 1))]
+    results = evaluate_run(contour, tasks, dirs, trials, seed)
+    plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
+                   tuple(tuple(p) for p in pinches))
+    return MethodRun(contour, method, seed, plan, results)
+
+
+__all__ = ["PROFILES", "VARIANTS", "cut_with_run", "plan_search", "run_search", "select_best"]

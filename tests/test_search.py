@@ -1,0 +1,146 @@
+"""MDRLT search: candidate rules, evaluation and final phases, resuming after SIGKILL, Ray."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from mdrlt.config import Config, SheetConfig
+from mdrlt.contours import load_contour
+from mdrlt.search import candidates as cands
+from mdrlt.search import multipoint
+from mdrlt.sim.simulator import CuttingSim
+
+SMALL = Config(sheet=SheetConfig(vertices=(13, 13)))
+TINY = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=2, iterations=1, batch=60,
+                                max_combinations=4)
+
+
+def test_local_candidates_follow_distance_draw_and_neighbour_rules():
+    c = load_contour("H")
+    mesh = CuttingSim(Config()).mesh
+    seg = np.array([[50.0, 100.0], [50.0, 50.0]])
+    b, kept = cands.local_candidates(c, seg, mesh, d_mm=20.0, m=12, rng=np.random.default_rng(1))
+    assert len(b) == 12 and len(set(b)) == 12
+    dist = np.abs(mesh.rest_mm[b, 0] - 50.0)  # distance to the vertical segment (y >= 50)
+    assert np.all(np.hypot(dist, np.clip(50 - mesh.rest_mm[b, 1], 0, None)) < 20.0)
+    assert np.all(mesh.vert_body[b] > 0)  # never a pinned vertex
+    nb = cands.mesh_neighbours(mesh)
+    assert not any((u, v) in nb for u in kept for v in kept)
+    assert kept == [v for v in b if v in kept]  # draw order kept
+    assert set(b) - set(kept) and all(any((v, k) in nb for k in kept) for v in set(b) - set(kept))
+
+
+def test_drop_neighbours_hand_made():
+    nb = {(1, 2), (2, 1), (2, 3), (3, 2)}
+    assert cands.drop_neighbours([2, 1, 3, 7], nb) == [2, 7]
+    assert cands.drop_neighbours([1, 3, 2], nb) == [1, 3]
+
+
+def test_fixed_pins_sit_inside_near_each_joint():
+    c = load_contour("A")
+    mesh = CuttingSim(Config()).mesh
+    from mdrlt.contours import joint_points, split_segments
+    joints = joint_points(c, split_segments(c))
+    pins = cands.fixed_pins(c, joints, mesh)
+    region = c.ideal_region()
+    import shapely
+    for j, v in zip(joints, pins):
+        p = mesh.rest_mm[v]
+        assert region.contains(shapely.Point(p)) and np.linalg.norm(p - j) < 15
+
+
+def test_bounding_keeps_the_best_candidates_of_each_segment():
+    assert cands.bound_combinations([[5, 1, 3], [2, 4]], 10) == [[0, 1, 2], [0, 1]]
+    assert cands.bound_combinations([[5, 1, 3], [2, 4]], 4) == [[1, 2], [0, 1]]
+    assert cands.bound_combinations([[5, 1, 3], [2, 4], [9, 0]], 1) == [[1], [0], [1]]
+
+
+def test_evaluation_phase_picks_the_best_known_combination(tmp_path, monkeypatch):
+    """Training and cutting replaced by known scores: the final phase must pick (1, 0)."""
+    def fake_candidate(job):
+        seg, idx = job.out_dir.split("/")[-1].split("_")
+        return dict(score_mm2=float(idx), unstable=False, resumed=False)
+
+    def fake_combo(job):
+        key = tuple(d.split("/")[-1].split("_")[1] for d in job.policy_dirs)
+        score = {("01", "00"): 1.0, ("00", "00"): 5.0, ("00", "01"): 4.0,
+                 ("01", "01"): 2.0}.get(key, 7.0)
+        return dict(symmetric_difference_mm2=score, unstable=False)
+
+    monkeypatch.setattr(multipoint, "run_candidate", fake_candidate)
+    monkeypatch.setattr(multipoint, "score_combination", fake_combo)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    sel = multipoint.run_search(load_contour("H"), "mdrlt1", tmp_path / "run", "tiny",
+                                config=SMALL, workers=1, quiet=True)
+    man = json.loads((tmp_path / "run" / "manifest.json").read_text())
+    assert sel["best_symmetric_difference_mm2"] == 1.0
+    assert sel["pinch_points"] == [man["candidates"][0][1], man["candidates"][1][0]]
+    sizes = [len(c) for c in man["candidates"]]
+    assert sel["combinations_evaluated"] == min(4, np.prod(sizes))
+    assert sel["combinations_bounded"] == (np.prod(sizes) > 4)
+
+
+SCRIPT = """
+import json, sys
+sys.path.insert(0, {root!r})
+from tests.test_search import SMALL, TINY
+from mdrlt.contours import load_contour
+from mdrlt.search import multipoint
+multipoint.PROFILES["tiny"] = TINY
+sel = multipoint.run_search(load_contour("H"), "mdrlt2", {out!r}, "tiny", seed=3, config=SMALL,
+                            workers={workers}, executor={executor!r}, quiet=True)
+print(json.dumps(sel))
+"""
+
+
+def search(out, workers=1, executor="local", cache=None):
+    env = dict(os.environ, MDRLT_CACHE=str(cache or out.parent / "cache"))
+    return subprocess.Popen(
+        [sys.executable, "-c", SCRIPT.format(root=os.getcwd(), out=str(out), workers=workers,
+                                             executor=executor)],
+        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env)
+
+
+def finish(p) -> dict:
+    out, _ = p.communicate(timeout=600)
+    assert p.returncode == 0
+    return json.loads(out.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return finish(search(tmp_path_factory.mktemp("ref") / "run"))
+
+
+def test_killed_search_resumes_without_retraining(tmp_path, reference):
+    run = tmp_path / "run"
+    p = search(run)
+    t0 = time.time()
+    while time.time() - t0 < 300 and p.poll() is None and \
+            len(list(run.glob("candidates/*/result.json"))) < 2:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    done = {f: f.stat().st_mtime_ns for f in run.glob("candidates/*/result.json")}
+    assert len(done) >= 2
+    sel = finish(search(run))
+    assert sel["resumed_candidates"] >= len(done)
+    assert all(f.stat().st_mtime_ns == t for f, t in done.items())  # not retrained
+    for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
+        assert sel[k] == reference[k]
+
+
+def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
+    pytest.importorskip("ray")
+    sel = finish(search(tmp_path / "run", workers=2, executor="ray"))
+    for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
+        assert sel[k] == reference[k]
+    pool = finish(search(tmp_path / "pool", workers=2, executor="local"))
+    assert pool["pinch_points"] == reference["pinch_points"]
