@@ -138,6 +138,32 @@ def cmd_search(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    from mdrlt.experiments import reproduce, resolve_contours
+    if args.trials < 1:
+        raise MdrltError(f"--trials must be at least 1, got {args.trials}")
+    contours = resolve_contours(args.contours)
+    summary = reproduce(contours, args.out, methods=tuple(args.methods), trials=args.trials,
+                        seed=args.seed, profile=args.profile, workers=args.workers,
+                        executor=args.executor, ray_address=args.ray_address, quiet=args.json)
+    if args.json:
+        print(json.dumps(summary["overall"]))
+        return 0
+    from pathlib import Path
+    out = Path(args.out)
+    print((out / "table1.md").read_text())
+    for m, o in summary["overall"].items():
+        print(f"{m:>7}: improvement over NTB {o['mean_improvement_over_ntb']:+.3f}, "
+              f"spread {o['mean_spread_mm2']:.1f} mm², best on {o['best_on']}")
+    for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
+        print(f"wrote {out / f}")
+    if args.video:
+        from mdrlt.render import render_method_video
+        first = contours[0]
+        print(f"wrote {render_method_video(first, 'mdrlt2' if 'mdrlt2' in args.methods else args.methods[-1], out)}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
     sub = p.add_subparsers(dest="command", required=True)
@@ -197,6 +223,22 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--out", required=True, help="run directory (rerun to resume)")
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_search)
+
+    from mdrlt.experiments import METHODS
+    rp = sub.add_parser("reproduce", help="the seed's evaluation: Table 1, Fig. 8, Fig. 9")
+    rp.add_argument("--contours", nargs="+", default=["testbed"],
+                    help="`testbed`, a folder of .json/.npz files, or names/files")
+    rp.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
+    rp.add_argument("--trials", type=int, default=10)
+    rp.add_argument("--seed", type=int, default=0)
+    rp.add_argument("--profile", default="quick", choices=["quick", "paper"])
+    rp.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
+    rp.add_argument("--executor", default="local", choices=["local", "ray"])
+    rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
+    rp.add_argument("--out", required=True, help="output directory (rerun to resume)")
+    rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
+    rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
+    rp.set_defaults(func=cmd_reproduce)
     return p
 
 

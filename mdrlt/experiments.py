@@ -1,0 +1,172 @@
+"""Reproduce the seed's evaluation: every method on every contour with the same trials, then
+Table 1, Fig. 8 (mean relative improvement over NTB) and Fig. 9 (reliability).
+
+Output directory: `contours/<name>/<method>.json` (each method's trials, written when done, so
+rerunning resumes), `contours/<name>/search_<method>/` (search runs), `table1.csv`,
+`table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from mdrlt.config import Config
+from mdrlt.contours import Contour, get_testbed, load_contour
+from mdrlt.errors import MdrltError
+from mdrlt.methods import BASELINES, run_baseline
+from mdrlt.train import _write_json
+
+METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
+LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", mdrlt2="MDRLT-2")
+#: pinch-point candidates of SFP and STP per profile (Berkeley: 30)
+BASELINE_CANDIDATES = dict(quick=4, paper=30)
+
+
+def resolve_contours(specs: list[str]) -> list[Contour]:
+    """`testbed`, a folder of .json/.npz contour files, or names/files."""
+    out: list[Contour] = []
+    for s in specs or ["testbed"]:
+        if s == "testbed":
+            out += list(get_testbed().values())
+        elif Path(s).is_dir():
+            files = sorted(p for p in Path(s).iterdir() if p.suffix in (".json", ".npz"))
+            if not files:
+                raise MdrltError(f"{s}: no .json or .npz contour files in this folder")
+            out += [load_contour(f) for f in files]
+        else:
+            out.append(load_contour(s))
+    names = [c.name for c in out]
+    if len(set(names)) != len(names):
+        raise MdrltError(f"contour names repeat: {sorted(n for n in set(names) if names.count(n) > 1)}")
+    return out
+
+
+def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
+               profile: str, workers, executor, ray_address, config: Config,
+               quiet: bool) -> dict:
+    path = out / "contours" / contour.name / f"{method}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    if method in BASELINES:
+        run = run_baseline(contour, method, trials, seed, config,
+                           candidates=BASELINE_CANDIDATES[profile], quiet=quiet)
+    else:
+        from mdrlt.search.multipoint import cut_with_run, run_search
+        search_dir = path.parent / f"search_{method}"
+        run_search(contour, method, search_dir, profile, seed, config, workers, executor,
+                   ray_address, quiet)
+        run = cut_with_run(contour, search_dir, method, trials, seed, config)
+    res = run.to_json()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _write_json(path, res)
+    return res
+
+
+def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
+              seed: int = 0, profile: str = "quick", workers=None, executor: str = "local",
+              ray_address=None, config: Config | None = None, quiet: bool = False) -> dict:
+    """Run everything (resuming) and write the tables and figures; returns the summary."""
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")
+    if "ntb" not in methods:
+        methods = ("ntb", *methods)  # the reference of the relative improvements
+    out = Path(out_dir)
+    config = config or Config()
+    results: dict[str, dict[str, dict]] = {}
+    for c in contours:
+        results[c.name] = {}
+        for m in methods:
+            if not quiet:
+                print(f"[reproduce] {c.name} {LABELS[m]}", flush=True)
+            results[c.name][m] = run_method(c, m, out, trials, seed, profile, workers,
+                                            executor, ray_address, config, quiet)
+    summary = summarize(results, methods, dict(trials=trials, seed=seed, profile=profile))
+    write_outputs(summary, out)
+    return summary
+
+
+def summarize(results: dict, methods, settings: dict) -> dict:
+    """Every number of the table and figures."""
+    per_contour = {}
+    for name, by_method in results.items():
+        ntb = by_method["ntb"]["mean_symmetric_difference_mm2"]
+        per_contour[name] = {
+            m: dict(trials=[t["symmetric_difference_mm2"] for t in r["trials"]],
+                    mean=r["mean_symmetric_difference_mm2"], std=r["std_symmetric_difference_mm2"],
+                    improvement_over_ntb=round((ntb - r["mean_symmetric_difference_mm2"]) /
+                                               ntb, 4) if ntb > 0 else 0.0,
+                    unstable_trials=sum(t["unstable"] for t in r["trials"]))
+            for m, r in by_method.items()}
+        best = min(methods, key=lambda m: per_contour[name][m]["mean"])
+        per_contour[name]["best"] = best
+    overall = {}
+    for m in methods:
+        imp = [per_contour[n][m]["improvement_over_ntb"] for n in results]
+        spread = [per_contour[n][m]["std"] for n in results]
+        overall[m] = dict(mean_improvement_over_ntb=round(float(np.mean(imp)), 4),
+                          std_improvement_over_ntb=round(float(np.std(imp)), 4),
+                          mean_spread_mm2=round(float(np.mean(spread)), 3),
+                          std_spread_mm2=round(float(np.std(spread)), 3),
+                          best_on=sum(per_contour[n]["best"] == m for n in results),
+                          mean_score_mm2=round(float(np.mean(
+                              [per_contour[n][m]["mean"] for n in results])), 3))
+    return dict(settings=settings, methods=list(methods), contours=per_contour,
+                overall=overall)
+
+
+def write_outputs(summary: dict, out: Path):
+    out.mkdir(parents=True, exist_ok=True)
+    methods, per = summary["methods"], summary["contours"]
+    with open(out / "table1.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["contour", "method", "trial", "symmetric_difference_mm2"])
+        for name, by in per.items():
+            for m in methods:
+                for i, v in enumerate(by[m]["trials"]):
+                    w.writerow([name, m, i, v])
+                w.writerow([name, m, "mean", by[m]["mean"]])
+    lines = ["| contour | " + " | ".join(LABELS[m] for m in methods) + " |",
+             "| --- |" + " --- |" * len(methods)]
+    for name, by in per.items():
+        cells = []
+        for m in methods:
+            txt = f"{by[m]['mean']:.1f} ± {by[m]['std']:.1f}"
+            cells.append(f"**{txt}**" if by["best"] == m else txt)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    trials = "\n".join(f"- {name} {LABELS[m]}: " + ", ".join(f"{v:.1f}" for v in by[m]["trials"])
+                       for name, by in per.items() for m in methods)
+    (out / "table1.md").write_text(
+        "Symmetric difference (mm², mean ± std over trials; best mean in bold)\n\n"
+        + "\n".join(lines) + "\n\nEvery trial:\n\n" + trials + "\n")
+    _figures(summary, out)
+    _write_json(out / "summary.json", summary)
+
+
+def _figures(summary: dict, out: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    methods, ov = summary["methods"], summary["overall"]
+    labels = [LABELS[m] for m in methods]
+    for name, key, err, ylabel, title in (
+            ("fig8.png", "mean_improvement_over_ntb", "std_improvement_over_ntb",
+             "relative improvement over NTB", "Fig. 8: accuracy (mean over contours)"),
+            ("fig9.png", "mean_spread_mm2", "std_spread_mm2",
+             "std of symmetric difference over trials (mm²)",
+             "Fig. 9: reliability (mean over contours)")):
+        fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
+        ax.bar(labels, [ov[m][key] for m in methods], yerr=[ov[m][err] for m in methods],
+               capsize=4, color=["0.6", "tab:olive", "tab:cyan", "tab:orange", "tab:purple",
+                                 "tab:red"][:len(methods)])
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=10)
+        fig.tight_layout()
+        plotted = {m: [ov[m][key], ov[m][err]] for m in methods}
+        fig.savefig(out / name, metadata={"Description": json.dumps(plotted)})
+        plt.close(fig)

@@ -1,0 +1,53 @@
+"""A tiny reproduction writes consistent outputs and resumes without redoing work."""
+
+import csv
+import json
+import time
+
+import numpy as np
+from PIL import Image
+
+from mdrlt import experiments
+from mdrlt.contours import load_contour
+from mdrlt.search import multipoint
+from tests.test_search import SMALL, TINY
+
+
+def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monkeypatch):
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    contours = [load_contour("H"), load_contour("K")]
+    out = tmp_path / "repro"
+    kw = dict(trials=2, profile="tiny", workers=1, config=SMALL, quiet=True)
+    summary = experiments.reproduce(contours, out, **kw)
+    for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
+        assert (out / f).stat().st_size > 100, f
+
+    with open(out / "table1.csv") as f:
+        rows = list(csv.DictReader(f))
+    saved = json.loads((out / "summary.json").read_text())
+    assert saved == json.loads(json.dumps(summary))
+    for name in ("H", "K"):
+        for m in experiments.METHODS:
+            trials = [float(r["symmetric_difference_mm2"]) for r in rows
+                      if r["contour"] == name and r["method"] == m and r["trial"] != "mean"]
+            mean = [float(r["symmetric_difference_mm2"]) for r in rows
+                    if r["contour"] == name and r["method"] == m and r["trial"] == "mean"]
+            assert len(trials) == 2
+            assert np.isclose(np.mean(trials), mean[0], atol=1e-3)
+            assert np.isclose(saved["contours"][name][m]["mean"], mean[0])
+    for fig, key in (("fig8.png", "mean_improvement_over_ntb"), ("fig9.png", "mean_spread_mm2")):
+        plotted = json.loads(Image.open(out / fig).text["Description"])
+        for m in experiments.METHODS:
+            assert np.isclose(plotted[m][0], saved["overall"][m][key])
+    imp = [saved["contours"][n]["sfp"]["improvement_over_ntb"] for n in ("H", "K")]
+    assert np.isclose(saved["overall"]["sfp"]["mean_improvement_over_ntb"], np.mean(imp), atol=1e-4)
+    assert "**" in (out / "table1.md").read_text()
+
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("contours/*/*.json")}
+    t0 = time.perf_counter()
+    again = experiments.reproduce(contours, out, **kw)
+    assert time.perf_counter() - t0 < 10  # nothing recomputed
+    assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
+    assert again == summary
