@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 
 from mdrlt.errors import MdrltError
 
@@ -102,10 +103,12 @@ def _pinch(args, contour):
 
 
 def cmd_train(args) -> int:
+    from mdrlt.config import Config, TrialVariation
     from mdrlt.envs.suite import TensionTaskConfig
     from mdrlt.train import TrainConfig, train_policy
     c = _load(args.contour)
-    task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment)
+    config = Config() if args.vary else replace(Config(), variation=TrialVariation.none())
+    task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment, config=config)
     kw = dict(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
               gamma=args.gamma, seed=args.seed)
     if args.workers:
@@ -205,6 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--gamma", type=float, default=1.0)
     tr.add_argument("--workers", type=int, help="environment processes (default: the cores)")
     tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--vary", action="store_true",
+                    help="train on varied sheets (default: the nominal sheet, like the seed)")
     tr.add_argument("--out", required=True, help="run directory (rerun to resume)")
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(func=cmd_train)

@@ -129,12 +129,13 @@ def test_interrupted_training_resumes_from_its_last_checkpoint(tmp_path):
 def test_training_cli_bad_arguments_exit_2(tmp_path, capsys):
     assert main(["train", "H", "--pinch", "150", "3", "--out", str(tmp_path / "a")]) == 2
     assert main(["train", "ZZ", "--pinch", "50", "50", "--out", str(tmp_path / "b")]) == 2
-    bad = tmp_path / "policy.zip"
-    bad.write_text("not a zip")
-    (tmp_path / "run").mkdir()
-    (tmp_path / "run" / "selection.json").write_text(json.dumps(
-        dict(contour="H", pinch_mm=[50, 50], order=[0, 1], reversed=False,
-             policy="../policy.zip")))
+    run = tmp_path / "run"
+    (run / "bad").mkdir(parents=True)
+    (run / "bad" / "policy.zip").write_text("not a zip")
+    (run / "manifest.json").write_text(json.dumps(dict(order=[0, 1], reversed=False,
+                                                       fixed_pins=[])))
+    (run / "selection.json").write_text(json.dumps(
+        dict(variant="sdrlt", contour="H", pinch_points=[[50, 50]], policies=["bad"])))
     assert main(["cut", "H", "--method", "sdrlt", "--run", str(tmp_path / "run")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 3 and "off the" in lines[0] and "ZZ" in lines[1]

@@ -145,7 +145,9 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", 
 
     train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed)
     whole = variant == "sdrlt"
-    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, config), train,
+    # policies train on the nominal sheet (like the seed's deterministic simulator); the
+    # trials that evaluate them vary it
+    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, nominal(config)), train,
                          str(out / "candidates" / f"{k}_{i:02d}"), seed, i)
             for k, stroke in enumerate(manifest["candidates"]) for i, p in enumerate(stroke)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
