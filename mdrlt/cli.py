@@ -121,7 +121,7 @@ def cmd_train(args) -> int:
     summary = train_policy(c, task, TrainConfig(**kw), args.out, quiet=args.json)
     print(json.dumps(summary) if args.json else
           f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "
-          f"{summary['first_mean_score_mm2']:.1f} -> {summary['last_mean_score_mm2']:.1f} mm²)")
+          f"{summary['first_mean_score_mm2']} -> {summary['last_mean_score_mm2']} mm²)")
     return 0
 
 

@@ -173,10 +173,12 @@ def read_progress(out) -> list[dict]:
 
 def _summary(out: Path, resumed_from: int) -> dict:
     rows = read_progress(out)
+    scores = [float(r["mean_score_mm2"]) for r in rows]
+    scores = [s for s in scores if np.isfinite(s)]  # an iteration may finish no episode
     return dict(out=str(out), policy=str(out / "policy.zip"), iterations=len(rows),
                 resumed_from_iteration=resumed_from,
-                first_mean_score_mm2=float(rows[0]["mean_score_mm2"]) if rows else None,
-                last_mean_score_mm2=float(rows[-1]["mean_score_mm2"]) if rows else None,
+                first_mean_score_mm2=scores[0] if scores else None,
+                last_mean_score_mm2=scores[-1] if scores else None,
                 wall_s=round(sum(float(r["wall_s"]) for r in rows), 2))
 
 
