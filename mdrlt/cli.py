@@ -62,8 +62,13 @@ def cmd_contours_show(args) -> int:
     return 0
 
 
-def cmd_cut(args) -> int:
+def _config(args):
     from mdrlt.config import Config
+    cfg = Config()
+    return replace(cfg, sim=replace(cfg.sim, tools=getattr(args, "tools", "kinematic")))
+
+
+def cmd_cut(args) -> int:
     from mdrlt.methods import run_baseline
     c = _load(args.contour)
     if args.trials < 1:
@@ -72,10 +77,10 @@ def cmd_cut(args) -> int:
         if not args.run:
             raise MdrltError(f"--method {args.method} needs --run DIR (from `mdrlt search`)")
         from mdrlt.search.multipoint import cut_with_run
-        run = cut_with_run(c, args.run, args.method, args.trials, args.seed)
+        run = cut_with_run(c, args.run, args.method, args.trials, args.seed, _config(args))
     else:
-        run = run_baseline(c, args.method, trials=args.trials, seed=args.seed, config=Config(),
-                           candidates=args.candidates, quiet=args.json)
+        run = run_baseline(c, args.method, trials=args.trials, seed=args.seed,
+                           config=_config(args), candidates=args.candidates, quiet=args.json)
     out = run.to_json()
     if args.json:
         print(json.dumps(out))
@@ -190,6 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="ntb: no gripper; sfp: fixed pinch, no tension; stp: analytic "
                           "tension; sdrlt: the learned policy of a search run (--run)")
     cut.add_argument("--run", help="search run directory (for learned methods)")
+    cut.add_argument("--tools", default="kinematic", choices=["kinematic", "arm"],
+                     help="kinematic: mocap tools (fast, default); arm: dVRK-like PSMs drive "
+                          "the scissor and the gripper")
     cut.add_argument("--trials", type=int, default=10, help="varied trials (default 10)")
     cut.add_argument("--seed", type=int, default=0)
     cut.add_argument("--candidates", type=int, default=10,

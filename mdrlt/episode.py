@@ -49,12 +49,17 @@ class EpisodeResult:
     gap_mm: float
     unstable: bool
     material_path: np.ndarray = field(repr=False)  #: (K, 2) mm in contour order, NaN = gap
+    tool_tracking_error_mm: dict | None = None  #: {rms, max, points} with arm-driven tools
 
     def summary(self) -> dict:
-        return dict(symmetric_difference_mm2=round(self.symmetric_difference_mm2, 3),
-                    lattice_score=self.lattice_score, pieces=self.pieces,
-                    cut_length_mm=round(self.cut_length_mm, 3), gap_mm=round(self.gap_mm, 3),
-                    unstable=self.unstable)
+        out = dict(symmetric_difference_mm2=round(self.symmetric_difference_mm2, 3),
+                   lattice_score=self.lattice_score, pieces=self.pieces,
+                   cut_length_mm=round(self.cut_length_mm, 3), gap_mm=round(self.gap_mm, 3),
+                   unstable=self.unstable)
+        if self.tool_tracking_error_mm is not None:
+            out["tool_tracking_error_mm"] = {k: round(v, 4) for k, v in
+                                             self.tool_tracking_error_mm.items() if k != "points"}
+        return out
 
 
 def _smooth_noise(rng: np.random.Generator, n: int, std: float, corr_pts: int = 15):
@@ -212,5 +217,6 @@ class Episode:
         ok = np.isfinite(path).all(axis=1)
         steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
         length = float(np.nansum(np.where(ok[1:] & ok[:-1], steps, np.nan))) if len(path) > 1 else 0.0
+        track = self.sim.tool_tracking_error_mm() if self.config.sim.tools == "arm" else None
         return EpisodeResult(s.symmetric_difference_mm2, s.lattice_score, self.sim.pieces(),
-                             length, s.gap_mm, self.sim.unstable, path)
+                             length, s.gap_mm, self.sim.unstable, path, track)

@@ -124,7 +124,7 @@ class MethodRun:
 
     def to_json(self) -> dict:
         sd = np.array([t.symmetric_difference_mm2 for t in self.trials])
-        return dict(
+        out = dict(
             contour=self.contour.name, method=self.method, seed=self.seed,
             order=list(self.plan.order), reversed=self.plan.reverse,
             pinch_point=None if self.plan.pinch_for(0) is None else list(self.plan.pinch_for(0)),
@@ -134,6 +134,13 @@ class MethodRun:
             trials=[t.summary() for t in self.trials],
             mean_symmetric_difference_mm2=round(float(sd.mean()), 3),
             std_symmetric_difference_mm2=round(float(sd.std()), 3))
+        track = [t.tool_tracking_error_mm for t in self.trials if t.tool_tracking_error_mm]
+        if track:  # over every cut point of every trial
+            n = sum(t["points"] for t in track)
+            rms = np.sqrt(sum(t["rms"] ** 2 * t["points"] for t in track) / max(n, 1))
+            out["tool_tracking_error_mm"] = dict(rms=round(float(rms), 4),
+                                                 max=round(max(t["max"] for t in track), 4))
+        return out
 
 
 def run_baseline(contour: Contour, method: str, trials: int = 10, seed: int = 0,

@@ -76,3 +76,11 @@ def test_contours_list_and_show(tmp_path, capsys):
     info = json.loads(capsys.readouterr().out)
     assert len(info["segments"]) == 2 and len(info["joint_points_mm"]) == 2
     assert png.stat().st_size > 1000
+
+
+def test_cut_with_arm_tools_reports_tracking_error(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
+    assert main(["cut", "H", "--trials", "1", "--tools", "arm", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    err = out["tool_tracking_error_mm"]
+    assert set(err) == {"rms", "max"} and 0 <= err["rms"] <= err["max"] < 1.0

@@ -22,6 +22,12 @@ _MAX_STEP = np.array([0.2, 0.2, 0.03, 0.5, 0.5, 0.5])
 _POSTURE = np.array([0.0, 0.0, 0.0, 0.3, 0.3, 0.3])
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow on small arrays)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def psm_path(tool: str = "scissor") -> Path:
     """Path of the loadable MJCF of a PSM with `tool` ("scissor" or "grasper")."""
     if tool not in TOOLS:
@@ -147,13 +153,14 @@ class PsmController:
             jac = self._jacp[:, self.dadr]
             if axis is not None:
                 z = d.site_xmat[self.site].reshape(3, 3)[:, 2]
-                e_rot = np.cross(z, axis)  # rotation taking z towards axis
+                e_rot = _cross(z, axis)  # rotation taking z towards axis
                 if z @ axis < 0:
-                    e_rot /= max(np.linalg.norm(e_rot), 1e-9)
-                perp = np.eye(3) - np.outer(z, z)  # rotation about z itself is free
-                jac = np.vstack([jac, self.axis_weight * perp @ self._jacr[:, self.dadr]])
+                    e_rot /= max(np.sqrt(e_rot @ e_rot), 1e-9)
+                jr = self._jacr[:, self.dadr]
+                jr -= np.outer(z, z @ jr)  # rotation about z itself is free
+                jac = np.vstack([jac, self.axis_weight * jr])
                 err = np.concatenate([err, self.axis_weight * e_rot])
-            res = np.linalg.norm(err)
+            res = np.sqrt(err @ err)
             if res < self.tol:
                 break
             q = np.clip(q + self._step(jac, err, q), self.lo, self.hi)
@@ -165,8 +172,9 @@ class PsmController:
         reg = self.damping**2 * np.eye(len(err))
         for _ in range(len(q)):
             jf = jac * free
-            pinv = jf.T @ np.linalg.inv(jf @ jf.T + reg)
-            dq = pinv @ err + (np.eye(len(q)) - pinv @ jf) @ (-_POSTURE * q * free)
+            pull = -_POSTURE * q * free
+            # = J+ err + (1 - J+ J) pull, with J+ = J^T (J J^T + reg)^-1
+            dq = pull + jf.T @ np.linalg.solve(jf @ jf.T + reg, err - jf @ pull)
             blocked = free & (((q <= self.lo) & (dq < 0)) | ((q >= self.hi) & (dq > 0)))
             if not blocked.any():
                 break
