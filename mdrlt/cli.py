@@ -51,9 +51,10 @@ def cmd_contours_show(args) -> int:
         info["reversed"] = plan.reverse
         info["order_ntb_mm2"] = round(min(s for _, s in tried), 2)
     if args.png:
-        from mdrlt.plots import plot_contour
-        plot_contour(c, segs, joints, args.png, order=info.get("order"))
-        info["png"] = args.png
+        from mdrlt.plots import show_contour
+        shown = show_contour(c, args.png, order=info.get("order"))
+        info["png"] = shown["png"]
+        info["candidates_mm"] = shown["candidates_mm"]
     if args.json:
         print(json.dumps(info))
     else:
@@ -82,6 +83,8 @@ def cmd_cut(args) -> int:
         run = run_baseline(c, args.method, trials=args.trials, seed=args.seed,
                            config=_config(args), candidates=args.candidates, quiet=args.json)
     out = run.to_json()
+    if args.video:
+        out["video"] = _render(c, args.method, args.video, run.plan, args, seed=args.seed)
     if args.json:
         print(json.dumps(out))
     else:
@@ -97,6 +100,36 @@ def cmd_cut(args) -> int:
 
 
 LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
+
+
+def _render(contour, method, out_path, plan=None, args=None, seed=0, camera="top", fps=30.0,
+            size="640x480") -> dict:
+    """Render one trial of a method (a learned one from args.run) to an MP4 and a PNG."""
+    from mdrlt.render import check_gl, parse_size, render_method
+    check_gl()
+    controller = None
+    config = _config(args)
+    if method in LEARNED:
+        from mdrlt.search.jobs import LearnedController
+        from mdrlt.search.multipoint import load_run
+        from mdrlt.train import load_policy
+        if not getattr(args, "run", None):
+            raise MdrltError(f"--method {method} needs --run DIR (from `mdrlt search`)")
+        plan, tasks, dirs = load_run(contour, args.run, method, config)
+        controller = LearnedController(tasks, [load_policy(d) for d in dirs])
+    info = render_method(contour, method, out_path, camera=camera, fps=fps,
+                         size=parse_size(size), seed=seed, config=config, plan=plan,
+                         controller=controller)
+    return dict(path=str(info["path"]), png=str(info["png"]), frames=info["frames"])
+
+
+def cmd_render(args) -> int:
+    c = _load(args.contour)
+    info = _render(c, args.method, args.out, None, args, seed=args.seed, camera=args.camera,
+                   fps=args.fps, size=args.size)
+    print(json.dumps(info) if args.json else f"wrote {info['path']} and {info['png']} "
+                                               f"({info['frames']} frames)")
+    return 0
 
 
 def _pinch(args, contour):
@@ -166,9 +199,11 @@ def cmd_reproduce(args) -> int:
     for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
         print(f"wrote {out / f}")
     if args.video:
-        from mdrlt.render import render_method_video
-        first = contours[0]
-        print(f"wrote {render_method_video(first, 'mdrlt2' if 'mdrlt2' in args.methods else args.methods[-1], out)}")
+        first, method = contours[0], summary["contours"][contours[0].name]["best"]
+        args.run = out / "contours" / first.name / f"search_{method}"
+        info = _render(first, method, out / f"{first.name}_{method}.mp4", None, args,
+                       seed=args.seed)
+        print(f"wrote {info['path']} (the best method on {first.name})")
     return 0
 
 
@@ -202,8 +237,23 @@ def build_parser() -> argparse.ArgumentParser:
     cut.add_argument("--seed", type=int, default=0)
     cut.add_argument("--candidates", type=int, default=10,
                      help="pinch-point candidates sfp/stp choose from (default 10)")
+    cut.add_argument("--video", metavar="OUT.mp4",
+                     help="also render trial 0 to this MP4 (and its last frame as a PNG)")
     cut.add_argument("--json", action="store_true", help="print one JSON object, no progress")
     cut.set_defaults(func=cmd_cut)
+
+    rn = sub.add_parser("render", help="an offscreen MP4 (and PNG) of one cutting episode")
+    rn.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    rn.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp", *LEARNED])
+    rn.add_argument("--run", help="search run directory (for learned methods)")
+    rn.add_argument("--out", required=True, help="the MP4 to write")
+    rn.add_argument("--camera", default="top", choices=["top", "oblique", "both"])
+    rn.add_argument("--fps", type=float, default=30.0)
+    rn.add_argument("--size", default="640x480", help="WIDTHxHEIGHT per camera view")
+    rn.add_argument("--seed", type=int, default=0)
+    rn.add_argument("--tools", default="kinematic", choices=["kinematic", "arm"])
+    rn.add_argument("--json", action="store_true")
+    rn.set_defaults(func=cmd_render)
 
     tr = sub.add_parser("train", help="train one pinch point's TRPO tensioning policy")
     tr.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")

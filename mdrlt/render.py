@@ -19,7 +19,9 @@ from __future__ import annotations
 import ctypes.util
 import importlib
 import os
+import queue
 import sys
+import threading
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -58,6 +60,9 @@ _BACKENDS = {b: f"mujoco.{b}" for b in _GL_LIBRARIES}  # headless ones: their mo
 _LIFT_M = 0.0008  # overlays float this far above the sheet's surface
 _PIN_RADIUS_M = 0.002
 _LINE_PX = (2.0, 4.0)  # contour / cut, segment being cut
+_SIMPLIFY_MM = 0.25  # overlay polylines keep this close to the original
+_MAX_LINE_MM = 5.0  # and their lines no longer than this (about a mesh spacing)
+_X264 = ["-preset", "ultrafast", "-crf", "23", "-threads", "1"]  # cheap on the CPU, looks fine
 _EYE = np.eye(3).ravel()
 _ZERO = np.zeros(3)
 
@@ -112,21 +117,30 @@ class SheetPoints:
     """Rest-frame points (mm) placed on the current, deformed sheet through a nearby intact
     rest triangle (its affine map, so a point in the kerf follows the material beside it),
     preferring triangles marked `preferred` (one side of the cut, so lines don't zigzag between
-    pieces that came apart). NaN points, and points with no intact triangle near, come out NaN."""
+    pieces that came apart). Points with no intact triangle near (the material around them is
+    gone) stay where they were at rest, in the sheet plane; NaN points stay NaN."""
 
-    def __init__(self, mesh: SheetMesh, centres: cKDTree, points_mm: np.ndarray, k: int = 16):
+    def __init__(self, mesh: SheetMesh, centres: cKDTree, points_mm: np.ndarray, k: int = 32,
+                 reach_mm: float | None = None):
+        """centres: the rest triangles' centroids; candidates are the k nearest within
+        `reach_mm` (default: three mesh spacings)."""
         self.mesh = mesh
         self.pts = np.asarray(points_mm, float).reshape(-1, 2)
         self.ok = np.flatnonzero(np.isfinite(self.pts).all(axis=1))
-        _, cand = centres.query(self.pts[self.ok], k=min(k, mesh.n_elem))
+        if reach_mm is None:
+            reach_mm = 3.0 * float(np.linalg.norm(mesh.rest_mm[1] - mesh.rest_mm[0]))
+        _, cand = centres.query(self.pts[self.ok], k=min(k, mesh.n_elem),
+                                distance_upper_bound=reach_mm)
         self.cand = cand.reshape(len(self.ok), -1)
+        self.near = self.cand < mesh.n_elem  # cKDTree marks "none within reach" with n
+        self.cand[~self.near] = 0
 
     def world(self, xpos_m: np.ndarray, intact: np.ndarray, preferred: np.ndarray,
               lift_m: float = _LIFT_M) -> np.ndarray:
         """(P, 3) positions (m) on the sheet whose vertices are at `xpos_m`, lifted along the
         upward normal of the triangle used."""
-        out = np.full((len(self.pts), 3), np.nan)
-        rank = (intact.astype(np.int8) + (intact & preferred))[self.cand]
+        out = np.column_stack([self.pts / 1000.0, lift_m + 0.0 * self.pts[:, 0]])  # NaN: NaN
+        rank = (intact.astype(np.int8) + (intact & preferred))[self.cand] * self.near
         rows = np.flatnonzero(rank.max(axis=1) > 0)
         tri = self.cand[rows, rank[rows].argmax(axis=1)]
         v = self.mesh.elem[tri]
@@ -153,13 +167,25 @@ class SheetPoints:
         return np.stack([a[ok], b[ok]], axis=1)
 
 
-def _broken(points_mm: np.ndarray, max_jump_mm: float) -> np.ndarray:
-    """The polyline with NaN rows inserted where consecutive points jump farther than this."""
+def _simplified(points_mm, tol_mm: float = _SIMPLIFY_MM, max_jump_mm: float = np.inf,
+                max_len_mm: float = _MAX_LINE_MM):
+    """The polyline simplified (Douglas-Peucker) piece by piece, a NaN row after each piece;
+    pieces end at NaN points and at jumps beyond `max_jump_mm`. Fewer points, fewer geoms
+    (each costs the software GL ~30 µs); lines stay shorter than `max_len_mm`, so that they
+    follow the deformed sheet."""
     pts = np.asarray(points_mm, float).reshape(-1, 2)
-    if len(pts) < 2:
-        return pts
-    jump = np.linalg.norm(np.diff(pts, axis=0), axis=1) > max_jump_mm
-    return np.insert(pts, np.flatnonzero(jump) + 1, np.nan, axis=0)
+    ok = np.isfinite(pts).all(axis=1)
+    with np.errstate(invalid="ignore"):
+        jump = np.r_[False, np.linalg.norm(np.diff(pts, axis=0), axis=1) > max_jump_mm]
+    piece = np.cumsum(~ok | jump)
+    out = [np.zeros((0, 2))]
+    for k in np.unique(piece[ok]):
+        run = pts[ok & (piece == k)]
+        if len(run) > 1:
+            line = shapely.segmentize(shapely.simplify(shapely.linestrings(run), tol_mm),
+                                      max_len_mm)
+            out += [shapely.get_coordinates(line), np.full((1, 2), np.nan)]
+    return np.vstack(out)
 
 
 # ------------------------------------------------------------------ renderer
@@ -168,23 +194,23 @@ class EpisodeRecorder:
 
     size is (width, height) of one camera's view; a frame is (height, width * cameras, 3).
     samples: multisample anti-aliasing (4 is smoother, ~2.5 x slower in software GL).
-    The recorder sets the model's visual-only offscreen size and samples.
+    No shadows: removed triangles would still cast them (and a shadow map costs 0.1 s to set up).
     """
 
     def __init__(self, sim: CuttingSim, camera: str = "top", size: tuple[int, int] = (640, 480),
                  overlays: bool = True, text: bool = True, samples: int = 0,
-                 max_geom: int = 5000):
+                 label: str = "", max_geom: int = 5000):
         if camera not in (*CAMERAS, "both"):
             raise MdrltError(f"unknown camera {camera!r}; choose from top, oblique, both")
-        self.sim, self.overlays, self.text = sim, overlays, text
+        self.sim, self.overlays, self.text, self.label = sim, overlays, text, label
         self.cameras = CAMERAS if camera == "both" else (camera,)
         self.width, self.height = size
         full = (self.width * len(self.cameras), self.height)
-        vis = sim.model.vis.global_  # visual-only: the offscreen buffer must fit the frame
-        vis.offwidth, vis.offheight = max(vis.offwidth, full[0]), max(vis.offheight, full[1])
-        sim.model.vis.quality.offsamples = samples
         self._gl = gl_context(*full)
-        try:
+        g, q = sim.model.vis.global_, sim.model.vis.quality
+        saved = g.offwidth, g.offheight, q.offsamples, q.shadowsize
+        try:  # the context's buffers are made from these (visual-only) settings: just what we need
+            g.offwidth, g.offheight, q.offsamples, q.shadowsize = *full, samples, 16
             from OpenGL import GL  # after gl_context: PyOpenGL's platform is the backend's
             self._flush = GL.glFlush
             self._con = mujoco.MjrContext(sim.model, mujoco.mjtFontScale.mjFONTSCALE_100)
@@ -192,7 +218,10 @@ class EpisodeRecorder:
         except Exception as e:
             self._gl.free()
             raise _gl_error(gl_backend(), e) from e
+        finally:
+            g.offwidth, g.offheight, q.offsamples, q.shadowsize = saved
         self.scene = mujoco.MjvScene(sim.model, maxgeom=max_geom)
+        self.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         self.option = mujoco.MjvOption()
         self.option.flags[mujoco.mjtVisFlag.mjVIS_FLEXEDGE] = 0  # edges of removed triangles too
         self._cams = []
@@ -202,7 +231,9 @@ class EpisodeRecorder:
             self._cams.append(cam)
         self._rect = mujoco.MjrRect(0, 0, *full)
         self._pixels = np.empty((full[1], full[0], 3), np.uint8)
+        self._legend = self._draw_legend() if overlays and text else None
         self._episode = None
+        self.frames = 0
         mesh = sim.mesh
         self._centres = mesh.rest_mm[mesh.elem].mean(axis=1)  # of the rest triangles (mm)
         self._tree = cKDTree(self._centres)
@@ -225,13 +256,8 @@ class EpisodeRecorder:
         """Tie the episode's fixed geometry (contour, segments) to the sheet once."""
         if episode is self._episode:
             return
-        if episode.sim is not self.sim:
-            raise ValueError("the episode runs on another CuttingSim than this recorder's")
-        pts = episode.contour.points
         self._outside = ~shapely.contains_xy(episode.contour.ideal_region(), *self._centres.T)
-        ideal = np.vstack([pts, pts[:1]]) if episode.contour.closed else pts
-        self._ideal = self._on_sheet(ideal)
-        self._segments = [self._on_sheet(s.points) for s in episode.segments]
+        self._segments = [self._on_sheet(_simplified(s.points)) for s in episode.segments]
         self._episode = episode
 
     def _on_sheet(self, points_mm) -> SheetPoints:
@@ -259,12 +285,11 @@ class EpisodeRecorder:
         sim = self.sim
         xpos = sim.vertex_positions_mm() / 1000.0
         side = (sim.cut.intact, self._outside)  # lines sit on the sheet outside the region
-        self._lines(self._ideal.segments(xpos, *side), COLOURS["ideal contour"], _LINE_PX[0])
-        if not episode.done:
-            seg = self._segments[episode.plan.order[episode.stroke]]
-            self._lines(seg.segments(xpos, *side, 1.5 * _LIFT_M), COLOURS["segment being cut"],
-                        _LINE_PX[1])
-        cut = _broken(episode.material_path(), 4 * episode.config.cut.step_mm)
+        current = None if episode.done else episode.plan.order[episode.stroke]
+        for k, seg in enumerate(self._segments):  # the ideal contour is its segments
+            name, width = ("segment being cut", 1) if k == current else ("ideal contour", 0)
+            self._lines(seg.segments(xpos, *side), COLOURS[name], _LINE_PX[width])
+        cut = _simplified(episode.material_path(), max_jump_mm=4 * episode.config.cut.step_mm)
         if len(cut) > 1:
             self._lines(self._on_sheet(cut).segments(xpos, *side, 2 * _LIFT_M),
                         COLOURS["actual cut"], _LINE_PX[0])
@@ -275,22 +300,35 @@ class EpisodeRecorder:
             self._add(mujoco.mjtGeom.mjGEOM_SPHERE, COLOURS["gripper pinch"], size,
                       xpos[sim.gripper_vertex])
 
-    def _draw_text(self, episode, viewport: mujoco.MjrRect):
-        font = mujoco.mjtFont.mjFONT_NORMAL
-        if self.overlays:  # before mjr_overlay, which leaves the GL viewport on its text box
-            step = 1.25 * self._con.charHeight / viewport.height
-            for k, (name, rgba) in enumerate(reversed(COLOURS.items())):
-                mujoco.mjr_text(font, name, self._con, 0.015, 0.02 + step * k, *rgba[:3])
-        if episode is not None:
-            stroke = min(episode.stroke + 1, len(episode.trajectory))
-            mujoco.mjr_overlay(font, mujoco.mjtGridPos.mjGRID_TOPLEFT, viewport,
-                               f"{episode.contour.name}  stroke {stroke}/{len(episode.trajectory)}",
-                               f"t = {self.sim.time_s:.2f} s", self._con)
+    def _draw_legend(self):
+        """The colour legend's pixels on black, once, cropped to (box, pixels, mask): text
+        costs software GL ~1 ms a frame, pasting it ~20 µs."""
+        mujoco.mjr_rectangle(mujoco.MjrRect(0, 0, self.width, self.height), 0, 0, 0, 1)
+        step = 1.25 * self._con.charHeight / self.height  # mjr_text: relative to the viewport
+        for k, (name, rgba) in enumerate(reversed(COLOURS.items())):
+            mujoco.mjr_text(mujoco.mjtFont.mjFONT_NORMAL, name, self._con, 0.015,
+                            0.02 + step * k, *rgba[:3])
+        mujoco.mjr_readPixels(self._pixels, None, self._rect, self._con)
+        mask = self._pixels[::-1, :self.width].max(axis=2) > 48
+        rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        if not len(rows):
+            return None
+        box = slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1)
+        return box, self._pixels[::-1, :self.width][box].copy(), mask[box]
+
+    def _draw_title(self, episode, viewport: mujoco.MjrRect):
+        stroke = min(episode.stroke + 1, len(episode.trajectory))
+        mujoco.mjr_overlay(mujoco.mjtFont.mjFONT_NORMAL, mujoco.mjtGridPos.mjGRID_TOPLEFT,
+                           viewport, f"{self.label}  {episode.contour.name}  stroke {stroke}/"
+                           f"{len(episode.trajectory)}".lstrip(), f"t = {self.sim.time_s:.2f} s",
+                           self._con)
 
     # ---------------------------------------------------------------- frames
     def submit(self, episode=None):
         """Draw the current state; the GL goes on rendering it in the background (software GL
         on other cores, or the GPU) while the caller steps the physics, until `read`."""
+        if episode is not None and episode.sim is not self.sim:
+            raise ValueError("the episode runs on another CuttingSim than this recorder's")
         m, d = self.sim.model, self.sim.data
         self._gl.make_current()
         mujoco.mjv_updateScene(m, d, self.option, None, self._cams[0],
@@ -302,14 +340,20 @@ class EpisodeRecorder:
                 mujoco.mjv_updateCamera(m, d, cam, self.scene)
             viewport = mujoco.MjrRect(k * self.width, 0, self.width, self.height)
             mujoco.mjr_render(viewport, self.scene, self._con)
-            if self.text:
-                self._draw_text(episode, viewport)
+            if self.text and episode is not None:
+                self._draw_title(episode, viewport)
         self._flush()
 
     def read(self) -> np.ndarray:
         """The frame `submit` drew, RGB (a view that the next `read` overwrites)."""
         mujoco.mjr_readPixels(self._pixels, None, self._rect, self._con)
-        return self._pixels[::-1]
+        frame = self._pixels[::-1]
+        if self._legend is not None:
+            (rows, cols), pixels, mask = self._legend
+            for k in range(len(self.cameras)):
+                x0 = k * self.width
+                frame[rows, x0 + cols.start:x0 + cols.stop][mask] = pixels[mask]
+        return frame
 
     def render(self, episode=None) -> np.ndarray:
         """The current state as an RGB frame (a view that the next call overwrites)."""
@@ -320,8 +364,8 @@ class EpisodeRecorder:
                sink: Callable[[np.ndarray], None] | None = None):
         """Run the episode to its end with `controller`, handing `sink` a frame every 1/fps of
         simulated time (from now) and one of the final state; returns the EpisodeResult.
-        A frame is read back one physics step after it was submitted, so that rendering
-        overlaps the physics."""
+        A frame is read back when the next one is due, so that rendering overlaps the
+        physics; `frames` counts them."""
         sink = sink or (lambda frame: None)
         t0, n = self.sim.time_s, 0
 
@@ -346,33 +390,52 @@ class EpisodeRecorder:
 
 
 class VideoWriter:
-    """An H.264 MP4 of RGB frames (imageio-ffmpeg), keeping the last frame for a PNG."""
+    """An H.264 MP4 of RGB frames, keeping the last frame for a PNG. A background thread feeds
+    imageio-ffmpeg, so that the caller does not wait on the pipe."""
 
     def __init__(self, path: str | Path, fps: float = 30.0):
         self.path, self.fps, self.frames, self.last = Path(path), fps, 0, None
-        self._gen = None
+        self._queue: queue.Queue = queue.Queue(maxsize=8)
+        self._thread: threading.Thread | None = None
+        self._error: Exception | None = None
+
+    def _feed(self, size: tuple[int, int]):
+        try:
+            gen = imageio_ffmpeg.write_frames(
+                str(self.path), size, fps=self.fps, quality=None, codec="libx264",
+                macro_block_size=2, output_params=_X264)
+            gen.send(None)
+            while (frame := self._queue.get()) is not None:
+                gen.send(frame)
+            gen.close()
+        except Exception as e:
+            self._error = e
+            while self._queue.get() is not None:  # let the caller finish
+                pass
 
     def __call__(self, frame: np.ndarray):
-        if self._gen is None:
+        if self._thread is None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._gen = imageio_ffmpeg.write_frames(
-                str(self.path), (frame.shape[1], frame.shape[0]), fps=self.fps, quality=None,
-                codec="libx264", macro_block_size=2,
-                output_params=["-preset", "ultrafast", "-crf", "20"])
-            self._gen.send(None)
-        self.last = np.ascontiguousarray(frame)  # a copy where `frame` is a flipped view
-        self._gen.send(self.last)
+            self._thread = threading.Thread(target=self._feed, daemon=True,
+                                            args=((frame.shape[1], frame.shape[0]),))
+            self._thread.start()
+        self.last = np.array(frame)  # a copy: renderers reuse their frame buffer
+        self._queue.put(self.last)
         self.frames += 1
 
     def close(self, png: str | Path | None = None) -> Path | None:
         """Finish the MP4; write the last frame to `png` (default: the MP4's name, .png)."""
-        if self._gen is not None:
-            self._gen.close()
-            self._gen = None
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join()
+            self._thread = None
+        if self._error is not None:
+            raise MdrltError(f"{self.path}: writing the video failed "
+                             f"({' '.join(str(self._error).split())})") from self._error
         if self.last is None:
             return None
         png = Path(png) if png else self.path.with_suffix(".png")
-        iio.imwrite(png, self.last)
+        iio.imwrite(png, self.last, compress_level=1)  # 15 ms instead of 80
         return png
 
 
@@ -385,14 +448,17 @@ def _check_out(path: str | Path) -> Path:
 
 def record_episode(episode, controller=None, out_path: str | Path = "episode.mp4",
                    camera: str = "top", fps: float = 30.0, size: tuple[int, int] = (640, 480),
-                   overlays: bool = True, text: bool = True, samples: int = 0) -> dict:
+                   overlays: bool = True, text: bool = True, samples: int = 0,
+                   label: str = "") -> dict:
     """Run `episode` (from its current state) with `controller` and write an MP4 and a PNG of
     its last frame; returns dict(frames, path, png, size, fps, camera, result)."""
     out = _check_out(out_path)
     writer = VideoWriter(out, fps)
-    with EpisodeRecorder(episode.sim, camera, size, overlays, text, samples) as rec:
-        result = rec.record(episode, controller, fps, writer)
-    png = writer.close()
+    try:
+        with EpisodeRecorder(episode.sim, camera, size, overlays, text, samples, label) as rec:
+            result = rec.record(episode, controller, fps, writer)
+    finally:
+        png = writer.close()  # also what was recorded before an error
     return dict(frames=writer.frames, path=str(out), png=str(png), fps=fps, camera=camera,
                 size=[int(writer.last.shape[1]), int(writer.last.shape[0])],
                 result=result.summary())
@@ -400,14 +466,17 @@ def record_episode(episode, controller=None, out_path: str | Path = "episode.mp4
 
 def record_side_by_side(episodes: Sequence, controllers: Sequence, out_path: str | Path,
                         camera: str = "oblique", fps: float = 30.0,
-                        size: tuple[int, int] = (640, 480), text: bool = True) -> dict:
-    """Episodes recorded one after the other, then written side by side in one MP4 (a shorter
-    one holds its last frame); returns dict(frames, path, png, results)."""
+                        size: tuple[int, int] = (640, 480), text: bool = True,
+                        labels: Sequence[str] | None = None) -> dict:
+    """Episodes recorded one after the other (each on its own `sim`), then written side by
+    side in one MP4, titled with `labels` (a shorter clip holds its last frame); returns
+    dict(frames, path, png, results)."""
     out = _check_out(out_path)
     clips, results = [], []
-    for ep, ctl in zip(episodes, controllers, strict=True):
+    labels = labels or [""] * len(episodes)
+    for ep, ctl, label in zip(episodes, controllers, labels, strict=True):
         frames: list[np.ndarray] = []
-        with EpisodeRecorder(ep.sim, camera, size, True, text) as rec:
+        with EpisodeRecorder(ep.sim, camera, size, True, text, label=label) as rec:
             results.append(rec.record(ep, ctl, fps, lambda f: frames.append(f.copy())).summary())
         clips.append(frames)
     writer = VideoWriter(out, fps)
@@ -421,8 +490,10 @@ def render_method(contour, method: str, out_path: str | Path, camera: str = "top
                   fps: float = 30.0, size: tuple[int, int] = (640, 480), seed: int = 0,
                   trial: int = 0, config=None, plan=None, controller=None,
                   candidates: int | None = None) -> dict:
-    """`mdrlt render`: one trial of `method` on `contour`. Without `plan`, the method's setup
-    phase (cutting order, pinch point) runs first; `controller` defaults to the method's."""
+    """One trial of `method` on `contour` to an MP4 (+ PNG): `mdrlt render`, and `mdrlt cut
+    --video` with the run's plan. Without `plan`, the method's setup phase (cutting order,
+    pinch point) runs first; `controller` defaults to the method's (pass one for a trained
+    policy). Returns record_episode's dict plus the plan."""
     from mdrlt.config import Config
     from mdrlt.episode import Episode
     from mdrlt.methods import DEFAULT_CANDIDATES, controller_for, run_baseline
@@ -435,7 +506,8 @@ def render_method(contour, method: str, out_path: str | Path, camera: str = "top
         plan = run_baseline(contour, method, trials=1, seed=seed, config=config,
                             candidates=candidates or DEFAULT_CANDIDATES).plan
     episode = Episode(contour, plan, config, seed=seed, trial=trial)
-    info = record_episode(episode, controller, out_path, camera, fps, size)
+    info = record_episode(episode, controller, out_path, camera, fps, size,
+                          label=method.upper())
     return dict(info, contour=contour.name, method=method, seed=seed, trial=trial,
                 order=list(plan.order), reversed=plan.reverse,
                 pinch_point=None if plan.pinch_for(0) is None else list(plan.pinch_for(0)))

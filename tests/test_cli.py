@@ -84,3 +84,15 @@ def test_cut_with_arm_tools_reports_tracking_error(tmp_path, monkeypatch, capsys
     out = json.loads(capsys.readouterr().out)
     err = out["tool_tracking_error_mm"]
     assert set(err) == {"rms", "max"} and 0 <= err["rms"] <= err["max"] < 1.0
+
+
+def test_render_and_cut_video_write_mp4_and_png(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
+    mp4 = tmp_path / "h.mp4"
+    assert main(["render", "H", "--method", "ntb", "--out", str(mp4), "--size", "160x120",
+                 "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["frames"] > 10 and mp4.stat().st_size > 1000 and (tmp_path / "h.png").exists()
+    assert main(["cut", "H", "--trials", "1", "--video", str(tmp_path / "c.mp4"), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["video"]["frames"] == info["frames"]
+    assert main(["render", "H", "--method", "sdrlt", "--out", str(mp4)]) == 2

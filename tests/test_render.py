@@ -65,6 +65,30 @@ def test_mp4_has_expected_frames_size_and_content(tmp_path, camera, width):
     assert np.abs(png.astype(int) - frames[-1]).mean() < 8  # the last frame (after H.264)
 
 
+def _pixels_of(frame: np.ndarray, overlay: str) -> int:
+    colour = np.array(render.COLOURS[overlay][:3]) * 255
+    return int((np.abs(frame.astype(int) - colour).max(axis=2) < 40).sum())
+
+
+@needs_gl
+def test_overlays_are_drawn_in_their_colours():
+    ep = _episode()
+    for _ in range(50):
+        ep.step()
+    frames = {}
+    for overlays in (True, False):
+        with render.EpisodeRecorder(ep.sim, "top", SIZE, overlays=overlays, text=False) as rec:
+            frames[overlays] = rec.render(ep).copy()
+    assert _pixels_of(frames[True], "segment being cut") > 20
+    assert _pixels_of(frames[True], "actual cut") > 5
+    for name in ("segment being cut", "actual cut"):
+        assert _pixels_of(frames[False], name) <= 2
+    ep.run()
+    with render.EpisodeRecorder(ep.sim, "top", SIZE, text=False) as rec:
+        done = rec.render(ep)
+    assert _pixels_of(done, "ideal contour") > 20 and _pixels_of(done, "segment being cut") == 0
+
+
 def _hole_pixels(rec: render.EpisodeRecorder, sim: CuttingSim) -> np.ndarray:
     col, row = render.world_to_pixel(sim.model, sim.data, "top", [0.05, 0.05, 0.0], SIZE)
     c, r = int(round(col)), int(round(row))

@@ -66,27 +66,44 @@ def _episode(contour, task: TensionTaskConfig, seed: int, trial: int,
     return Episode(contour, plan, task.config, seed=seed, trial=trial)
 
 
+class LearnedController:
+    """An `Episode.run` controller with one (task, policy) per stroke: every
+    `points_per_action` trajectory points of a stroke the stroke's policy observes and moves
+    the gripper, exactly as in its environment; a stroke without a policy holds its pinch
+    point still. Actions are sampled (torch seeded by the episode's seed and trial)."""
+
+    def __init__(self, tasks: list, policies: list, deterministic: bool = False):
+        self.configs, self.policies, self.deterministic = tasks, policies, deterministic
+        self._episode = None
+
+    def _bind(self, episode: Episode):
+        import torch
+        torch.manual_seed(int(np.random.SeedSequence([episode.seed, episode.trial])
+                              .generate_state(1)[0]))
+        self.tasks = [TensionTask(episode.contour, t) if t is not None else None
+                      for t in self.configs]
+        self.physics = [t.bind(episode) if t is not None else None for t in self.tasks]
+        self._episode = episode
+
+    def __call__(self, episode: Episode):
+        if episode is not self._episode:
+            self._bind(episode)
+        k = episode.stroke
+        task, pol = self.tasks[k], self.policies[k]
+        if task is None or pol is None or episode.index % task.cfg.points_per_action:
+            return None
+        obs = flatten_observation(task.get_observation(self.physics[k]))
+        action, _ = pol.predict(obs, deterministic=self.deterministic)
+        task.before_step(int(action) if task.cfg.discrete else action, self.physics[k])
+        return None  # the task moved the gripper
+
+
 def run_policies(episode: Episode, tasks: list, policies: list, until: int | None = None,
                  deterministic: bool = False) -> EpisodeResult | None:
-    """Cut with one (task, policy) per stroke; a stroke without a policy holds its pinch point
-    still. Stops after stroke `until` if given (then returns None). Actions are sampled from
-    the policies with torch seeded by the episode's (seed, trial), so runs reproduce."""
-    import torch
-    torch.manual_seed(int(np.random.SeedSequence([episode.seed, episode.trial]).generate_state(1)[0]))
-    contour = episode.contour
-    bound = [TensionTask(contour, t) if t is not None else None for t in tasks]
-    physics = [b.bind(episode) if b is not None else None for b in bound]
-    while not episode.done and (until is None or episode.stroke <= until):
-        k = episode.stroke
-        task, pol = bound[k], policies[k]
-        if task is None or pol is None:
-            episode.step()
-            continue
-        obs = flatten_observation(task.get_observation(physics[k]))
-        action, _ = pol.predict(obs, deterministic=deterministic)
-        task.before_step(int(action) if task.cfg.discrete else action, physics[k])
-        physics[k].step(task.cfg.points_per_action)
-    return episode.result() if episode.done else None
+    """Cut with one (task, policy) per stroke, up to and including stroke `until` if given
+    (then returns None)."""
+    ctl = LearnedController(tasks, policies, deterministic)
+    return episode.run(ctl, until_stroke=None if until is None else until + 1)
 
 
 @dataclass(frozen=True)
@@ -125,5 +142,5 @@ def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
     return out
 
 
-__all__ = ["CandidateJob", "ComboJob", "TrainConfig", "evaluate_run", "run_candidate",
-           "run_policies", "score_combination"]
+__all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",
+           "run_candidate", "run_policies", "score_combination"]

@@ -198,9 +198,8 @@ def select_best(scores: list[float]) -> int:
     return int(np.argmin(scores))
 
 
-def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
-                 config: Config | None = None) -> MethodRun:
-    """Evaluate a finished search's selection over seeded trials (same JSON as baselines)."""
+def load_run(contour: Contour, run_dir, method: str, config: Config | None = None):
+    """A finished search's cutting plan, per-stroke tasks and policy directories."""
     run = Path(run_dir)
     try:
         sel = json.loads((run / "selection.json").read_text())
@@ -221,10 +220,17 @@ def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
     pinches = sel["pinch_points"] * (n if whole else 1)
     tasks = [_task(man, p, None if whole else k, config) for k, p in enumerate(pinches)]
     dirs = [run / d for d in (sel["policies"] * (n if whole else 1))]
-    results = evaluate_run(contour, tasks, dirs, trials, seed)
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
                    tuple(tuple(p) for p in pinches))
-    return MethodRun(contour, method, seed, plan, results)
+    return plan, tasks, dirs
 
 
-__all__ = ["PROFILES", "VARIANTS", "cut_with_run", "plan_search", "run_search", "select_best"]
+def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
+                 config: Config | None = None) -> MethodRun:
+    """Evaluate a finished search's selection over seeded trials (same JSON as baselines)."""
+    plan, tasks, dirs = load_run(contour, run_dir, method, config)
+    return MethodRun(contour, method, seed, plan, evaluate_run(contour, tasks, dirs, trials, seed))
+
+
+__all__ = ["PROFILES", "VARIANTS", "cut_with_run", "load_run", "plan_search", "run_search",
+           "select_best"]

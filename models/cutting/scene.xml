@@ -7,18 +7,19 @@
           gravity="0 0 ${gravity}"/>
   <visual>
     <global offwidth="1280" offheight="960"/>
-    <quality shadowsize="4096"/>
-    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+    <quality offsamples="4" shadowsize="2048"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.35 0.35 0.35" specular="0.05 0.05 0.05"/>
   </visual>
 
   <asset>
-    <texture name="gauze" type="2d" builtin="checker" rgb1="0.96 0.95 0.9" rgb2="0.88 0.87 0.82"
-             width="256" height="256"/>
-    <material name="gauze" texture="gauze" texrepeat="24 24" specular="0.05" shininess="0.05"/>
+    <!-- gauze: a fine open weave of off-white cotton threads (a cross per tile), matte -->
+    <texture name="gauze" type="2d" builtin="flat" mark="cross" rgb1="0.78 0.76 0.71"
+             markrgb="0.97 0.96 0.93" width="4" height="4"/>
+    <material name="gauze" texture="gauze" texrepeat="64 64" specular="0.02" shininess="0.02"/>
     <material name="cut" rgba="0 0 0 0"/>
-    <texture name="floor" type="2d" builtin="checker" rgb1="0.25 0.32 0.38" rgb2="0.2 0.26 0.31"
-             width="256" height="256"/>
-    <material name="floor" texture="floor" texrepeat="8 8"/>
+    <!-- the table under the sheet: a plain surgical-green drape, so holes in the gauze stand
+         out (plain: a little cheaper for software GL) -->
+    <material name="floor" rgba="0.15 0.34 0.34 1" specular="0.05"/>
     <material name="steel" rgba="0.7 0.72 0.75 1" specular="0.8" shininess="0.8"/>
     <material name="grasper" rgba="0.25 0.45 0.8 1" specular="0.5"/>
   </asset>
@@ -29,11 +30,15 @@
   </default>
 
   <worldbody>
-    <light name="key" pos="${cx} ${cy} 0.5" dir="0 0 -1" castshadow="true" diffuse="0.6 0.6 0.6"/>
+    <!-- no shadows: cut (transparent) triangles would still cast them -->
+    <light name="key" pos="${cx} ${cy} 0.5" dir="0 0 -1" castshadow="false" diffuse="0.55 0.55 0.52"
+           specular="0.1 0.1 0.1" cutoff="30"/>
+    <light name="fill" pos="${cx} -0.3 0.3" dir="0 1 -0.8" castshadow="false" diffuse="0.2 0.2 0.22"
+           specular="0 0 0"/>
     <camera name="top" pos="${cx} ${cy} ${cam_top_z}" xyaxes="1 0 0 0 1 0" fovy="45"/>
     <camera name="oblique" mode="targetbody" target="sheet_centre" pos="${cx} ${cam_obl_y} ${cam_obl_z}"/>
     <body name="sheet_centre" pos="${cx} ${cy} 0"/>
-    <geom name="floor" type="plane" pos="${cx} ${cy} -0.2" size="0.4 0.4 0.01" material="floor"/>
+    <geom name="floor" type="plane" pos="${cx} ${cy} -0.2" size="0.4 0.4 0.1" material="floor"/>
 
     <flexcomp name="gauze" type="grid" dim="2" count="${nx} ${ny} 1" spacing="${dx} ${dy} ${dx}"
               pos="${cx} ${cy} 0" mass="${mass}" radius="${radius}" material="gauze">
