@@ -51,3 +51,24 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
     assert time.perf_counter() - t0 < 10  # nothing recomputed
     assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
     assert again == summary
+
+
+def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch):
+    import shutil
+    from pathlib import Path
+
+    import pytest
+    anchors = Path(__file__).parents[2] / "shared" / "anchor-contours"
+    if not anchors.is_dir():
+        pytest.skip("../shared/anchor-contours is not here")
+    assert len(experiments.resolve_contours([str(anchors)])) == 14
+    folder = tmp_path / "npz"
+    folder.mkdir()
+    for name in ("pts_3.npz", "pts_21.npz"):  # a closed and an open contour
+        shutil.copy(anchors / name, folder / name)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    contours = experiments.resolve_contours([str(folder)])
+    s = experiments.reproduce(contours, tmp_path / "out", methods=("ntb", "sfp"), trials=1,
+                              profile="tiny", config=SMALL, quiet=True)
+    assert set(s["contours"]) == {"pts_21", "pts_3"} and (tmp_path / "out" / "fig8.png").exists()
