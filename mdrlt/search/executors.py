@@ -3,6 +3,7 @@ on Ray. Jobs write their own results atomically, so a killed run loses only work
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -13,6 +14,27 @@ from tqdm.auto import tqdm
 from mdrlt.errors import MdrltError
 
 EXECUTORS = ("local", "ray")
+_POOLS: dict[int, ProcessPoolExecutor] = {}
+
+
+def _warm_up():
+    import mdrlt.search.jobs  # noqa: F401  (torch, MuJoCo, SB3: imported once per worker)
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """A process pool kept for the session, so later phases find warm workers."""
+    if workers not in _POOLS:
+        ctx = multiprocessing.get_context("spawn")  # torch and MuJoCo dislike fork
+        _POOLS[workers] = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                              initializer=_warm_up)
+    return _POOLS[workers]
+
+
+@atexit.register
+def _close_pools():
+    for pool in _POOLS.values():
+        pool.shutdown(cancel_futures=True)
+    _POOLS.clear()
 
 
 def default_workers() -> int:
@@ -36,12 +58,16 @@ def run_jobs(fn: Callable, jobs: Sequence, executor: str = "local", workers: int
                 results[i] = fn(job)
                 bar.update()
         else:
-            ctx = multiprocessing.get_context("spawn")  # torch and MuJoCo dislike fork
-            with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx) as pool:
-                futures = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
+            pool = _pool(workers)
+            futures = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
+            try:
                 for fut in as_completed(futures):
                     results[futures[fut]] = fut.result()
                     bar.update()
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                raise
     finally:
         bar.close()
     return results
