@@ -85,13 +85,15 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
                 print(f"[reproduce] {c.name} {LABELS[m]}", flush=True)
             results[c.name][m] = run_method(c, m, out, trials, seed, profile, workers,
                                             executor, ray_address, config, quiet)
-    summary = summarize(results, methods, dict(trials=trials, seed=seed, profile=profile))
+    summary = summarize(results, methods, dict(trials=trials, seed=seed, profile=profile),
+                        closed={c.name: c.closed for c in contours})
     write_outputs(summary, out)
     return summary
 
 
-def summarize(results: dict, methods, settings: dict) -> dict:
-    """Every number of the table and figures."""
+def summarize(results: dict, methods, settings: dict, closed: dict | None = None) -> dict:
+    """Every number of the table and figures (and the mean improvement over closed and over
+    open contours)."""
     per_contour = {}
     for name, by_method in results.items():
         ntb = by_method["ntb"]["mean_symmetric_difference_mm2"]
@@ -115,8 +117,12 @@ def summarize(results: dict, methods, settings: dict) -> dict:
                           best_on=sum(per_contour[n]["best"] == m for n in results),
                           mean_score_mm2=round(float(np.mean(
                               [per_contour[n][m]["mean"] for n in results])), 3))
+        for kind, flag in (("closed", True), ("open", False)):
+            sel = [per_contour[n][m]["improvement_over_ntb"] for n in results
+                   if closed and closed.get(n) == flag]
+            overall[m][f"mean_improvement_{kind}"] = round(float(np.mean(sel)), 4) if sel else None
     return dict(settings=settings, methods=list(methods), contours=per_contour,
-                overall=overall)
+                overall=overall, closed=closed or {})
 
 
 def write_outputs(summary: dict, out: Path):

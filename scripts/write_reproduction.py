@@ -18,13 +18,16 @@ SEED = dict(sfp=0.316, stp=0.053, sdrlt=0.423, mdrlt2=0.55)
 def section(title: str, folder: Path) -> str:
     s = json.loads((folder / "summary.json").read_text())
     st, ov = s["settings"], s["overall"]
-    rows = ["| method | mean improvement over NTB | seed's | mean spread over trials (mm²) "
-            "| mean score (mm²) | best on |", "| --- | --- | --- | --- | --- | --- |"]
+    rows = ["| method | mean improvement over NTB | seed's | closed | open | mean spread over "
+            "trials (mm²) | mean score (mm²) | best on |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for m in s["methods"]:
         o = ov[m]
         seed = f"{SEED[m]:+.3f}" if m in SEED else ("0 (reference)" if m == "ntb" else "n/a")
+        kinds = " | ".join("–" if o.get(f"mean_improvement_{k}") is None
+                           else f"{o[f'mean_improvement_{k}']:+.3f}" for k in ("closed", "open"))
         rows.append(f"| {LABELS[m]} | {o['mean_improvement_over_ntb']:+.3f} ± "
-                    f"{o['std_improvement_over_ntb']:.3f} | {seed} | {o['mean_spread_mm2']:.1f} "
+                    f"{o['std_improvement_over_ntb']:.3f} | {seed} | {kinds} | {o['mean_spread_mm2']:.1f} "
                     f"| {o['mean_score_mm2']:.1f} | {o['best_on']} of {len(s['contours'])} |")
     order = sorted(s["methods"], key=lambda m: ov[m]["mean_score_mm2"], reverse=True)
     most_reliable = min(s["methods"], key=lambda m: ov[m]["mean_spread_mm2"])
