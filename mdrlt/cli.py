@@ -141,11 +141,11 @@ def _pinch(args, contour):
 
 
 def cmd_train(args) -> int:
-    from mdrlt.config import Config, TrialVariation
+    from mdrlt.config import Config
     from mdrlt.envs.suite import TensionTaskConfig
     from mdrlt.train import TrainConfig, train_policy
     c = _load(args.contour)
-    config = Config() if args.vary else replace(Config(), variation=TrialVariation.none())
+    config = Config() if args.vary else Config().nominal()
     task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment, config=config)
     kw = dict(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
               gamma=args.gamma, seed=args.seed)

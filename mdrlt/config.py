@@ -94,5 +94,9 @@ class Config:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    def nominal(self) -> "Config":
+        """The same settings without per-trial variation (selection, training)."""
+        return replace(self, variation=TrialVariation.none())
+
     def with_sheet(self, **kw) -> "Config":
         return replace(self, sheet=replace(self.sheet, **kw))

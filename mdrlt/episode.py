@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import shapely
 
 from mdrlt.config import Config, TrialVariation
 from mdrlt.contours import Contour, plan_path, split_segments

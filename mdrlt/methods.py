@@ -9,13 +9,13 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from mdrlt.config import Config, TrialVariation
+from mdrlt.config import Config
 from mdrlt.contours import Contour, candidate_orders, split_segments
 from mdrlt.episode import CutPlan, Episode, EpisodeResult
 from mdrlt.errors import MdrltError
@@ -28,7 +28,7 @@ DEFAULT_CANDIDATES = 10
 
 
 def _nominal(config: Config) -> Config:
-    return replace(config, variation=TrialVariation.none())
+    return config.nominal()
 
 
 def _bar(total: int, desc: str, quiet: bool):

@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import replace
-
 import numpy as np
 
-from mdrlt.config import Config, TrialVariation
+from mdrlt.config import Config
 from mdrlt.contours import get_testbed, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.methods import select_pinch
@@ -33,7 +31,7 @@ def main():
     names = args.contours or list(testbed)
     out = {}
     for young in args.young:
-        cfg = replace(Config().with_sheet(young_pa=young), variation=TrialVariation.none())
+        cfg = Config().with_sheet(young_pa=young).nominal()
         sim = CuttingSim(cfg)
         sim.settle()
         z = sim.vertex_positions_mm()[:, 2]

@@ -9,11 +9,9 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import replace
-
 import numpy as np
 
-from mdrlt.config import Config, TrialVariation
+from mdrlt.config import Config
 from mdrlt.contours import get_testbed, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.methods import select_pinch
@@ -27,7 +25,7 @@ def main():
     ap.add_argument("--candidates", type=int, default=8)
     ap.add_argument("--contours", nargs="+", default=None)
     args = ap.parse_args()
-    cfg = replace(Config(), variation=TrialVariation.none())
+    cfg = Config().nominal()
     sim = CuttingSim(cfg)
     testbed = get_testbed()
     names = args.contours or list(testbed)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.config import Config, TrialVariation
+from mdrlt.config import Config
 from mdrlt.contours import get_testbed, load_contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.methods import choose_order, evaluate, select_pinch
@@ -39,7 +39,7 @@ def main():
     ap.add_argument("--out", type=Path, default=Path("runs/train_tensioning"))
     args = ap.parse_args()
     config = Config()
-    nominal = replace(config, variation=TrialVariation.none())
+    nominal = config.nominal()
     rows = {}
     for name in args.contours:
         c = load_contour(name)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.config import Config, TrialVariation
+from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import CutPlan, Episode, EpisodeResult
@@ -17,7 +17,7 @@ from mdrlt.train import TrainConfig, _write_json, load_policy, train_policy
 
 
 def nominal(config: Config) -> Config:
-    return replace(config, variation=TrialVariation.none())
+    return config.nominal()
 
 
 @dataclass(frozen=True)
