@@ -14,6 +14,7 @@ from mdrlt.config import Config, TrialVariation
 from mdrlt.contours import Contour, plan_path, split_segments
 from mdrlt.contours.contour import resample_polyline
 from mdrlt.scoring import score_cut
+from mdrlt.sim import settled
 from mdrlt.sim.simulator import CuttingSim
 
 
@@ -94,7 +95,8 @@ class Episode:
 
     # ---------------------------------------------------------------- stepping
     def reset(self):
-        """Fresh sheet with this trial's material, pins placed, gripper closed, settled."""
+        """Fresh sheet with this trial's material, pins placed, gripper closed, settled (the
+        settled state comes from `mdrlt.sim.settled.CACHE` when this set-up was settled before)."""
         v: TrialVariation = self.config.variation
         rng = np.random.default_rng([self.seed, self.trial])
         young = max(0.2, 1.0 + v.young_rel_std * rng.standard_normal())
@@ -105,7 +107,8 @@ class Episode:
         for p in self.plan.fixed_pins:
             self.sim.pin(p)
         self._grasp(self.plan.pinch_for(0))
-        self.sim.settle()
+        settled.settle(self.sim, settled.setup_key(young, mass, self.plan.fixed_pins,
+                                                   self.plan.pinch_for(0)))
         self.stroke, self.index = 0, 0
         self._material = [[] for _ in self.strokes]
         self._prev = None

@@ -1,0 +1,77 @@
+"""Resets from a cached settled state give the same episodes as settling again."""
+
+import numpy as np
+import pytest
+
+from mdrlt.config import Config, SheetConfig
+from mdrlt.contours import load_contour, split_segments
+from mdrlt.episode import CutPlan, Episode
+from mdrlt.sim import settled
+from mdrlt.sim.simulator import CuttingSim
+
+SMALL = Config(sheet=SheetConfig(vertices=(13, 13)))  # with trial variation: young, mass != 1
+CONTOUR = load_contour("H")
+PLAN = CutPlan(tuple(range(len(split_segments(CONTOUR)))), False)
+PLANS = {"ntb": PLAN,
+         "pinch": PLAN.with_pinch((60.0, 50.0)),
+         "pins_and_pinch": CutPlan(PLAN.order, False, ((20.0, 40.0), (80.0, 60.0)),
+                                   PLAN.with_pinch((60.0, 50.0)).pinch_points)}
+
+
+def pull(episode):
+    """A gripper that moves (so the held vertex's servo target changes during the cut)."""
+    return (2.0, -1.0)
+
+
+def cut(plan, sim, trial=1):
+    """Run one episode; returns its result and the qpos after every step."""
+    e = Episode(CONTOUR, plan, SMALL, seed=5, trial=trial, sim=sim)
+    qpos = [sim.data.qpos.copy()]
+    while not e.done:
+        e.move_gripper(pull(e))
+        e.step()
+        qpos.append(sim.data.qpos.copy())
+    return e.result(), np.array(qpos)
+
+
+@pytest.fixture
+def cache(monkeypatch):
+    c = settled.SettledStateCache()
+    monkeypatch.setattr(settled, "CACHE", c)
+    return c
+
+
+@pytest.mark.parametrize("name", sorted(PLANS))
+def test_a_cached_reset_gives_the_same_episode_bit_for_bit(name, cache, monkeypatch):
+    plan = PLANS[name]
+    monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
+    ref, ref_q = cut(plan, CuttingSim(SMALL))  # settled by stepping
+    monkeypatch.setattr(settled, "CACHE", cache)
+    sim = CuttingSim(SMALL)
+    cut(plan, sim)  # a miss: settles and caches; the sheet is cut
+    assert (cache.hits, cache.misses) == (0, 1)
+    got, got_q = cut(plan, sim)  # a hit on the same (cut) sim
+    assert (cache.hits, cache.misses) == (1, 1)
+    assert np.array_equal(got_q, ref_q)
+    assert got.summary() == ref.summary()
+    assert np.array_equal(got.material_path, ref.material_path, equal_nan=True)
+
+
+def test_the_cache_is_shared_by_sims_of_one_config_and_keyed_on_the_set_up(cache):
+    plan = PLANS["pins_and_pinch"]
+    ref, ref_q = cut(plan, CuttingSim(SMALL))
+    _, q = cut(plan, CuttingSim(SMALL))  # another sim: a hit
+    assert cache.hits == 1 and np.array_equal(q, ref_q)
+    cut(plan, CuttingSim(SMALL), trial=2)  # other young/mass scales
+    cut(PLANS["pinch"], CuttingSim(SMALL))  # other pins
+    cut(plan.with_pinch((40.0, 50.0)), CuttingSim(SMALL))  # another grasp
+    assert (cache.hits, cache.misses, len(cache)) == (1, 4, 4)
+
+
+def test_the_lru_is_bounded_and_drops_the_least_recently_used():
+    c = settled.SettledStateCache(maxsize=2)
+    c.put("a", 1)
+    c.put("b", 2)
+    assert c.get("a") == 1  # "b" is now the least recently used
+    c.put("c", 3)
+    assert len(c) == 2 and c.get("b") is None and c.get("a") == 1 and c.get("c") == 3
