@@ -28,8 +28,13 @@ class SheetConfig:
     size_mm: tuple[float, float] = (100.0, 100.0)
     vertices: tuple[int, int] = (25, 25)  #: grid points along x and y
     mass_kg: float = 0.002  #: whole sheet (gauze ~ 200 g/m²)
-    young_pa: float = 1e5  #: membrane Young's modulus (calibrated, see docs/calibration.md)
-    poisson: float = 0.3
+    #: "woven": orthotropic gauze (warp along x, weft along y, low in-plane shear);
+    #: "isotropic": the Saint Venant-Kirchhoff membrane of MuJoCo's own flex (G = E / 2(1 + nu))
+    material: Literal["woven", "isotropic"] = "isotropic"
+    young_pa: float = 1e5  #: Young's modulus (warp for woven; calibrated, docs/calibration.md)
+    poisson: float = 0.3  #: nu_warp,weft
+    weft_to_warp: float = 1.0  #: woven: E_weft / E_warp
+    shear_to_warp: float = 0.05  #: woven: in-plane shear modulus G / E_warp
     thickness_m: float = 0.0005
     elastic_damping_s: float = 0.002  #: Rayleigh damping coefficient of the membrane
     damping_time_s: float = 0.05  #: per-vertex velocity damping time constant (air, fibres)

@@ -19,6 +19,7 @@ from mdrlt.config import Config
 from mdrlt.contours import Contour, candidate_orders, split_segments
 from mdrlt.episode import CutPlan, Episode, EpisodeResult
 from mdrlt.errors import MdrltError
+from mdrlt.fingerprint import code_fingerprint
 from mdrlt.policies import AnalyticTension, hold_still, sample_pinch_candidates
 from mdrlt.sim.simulator import CuttingSim
 
@@ -37,10 +38,11 @@ def _bar(total: int, desc: str, quiet: bool):
 
 def _order_cache(contour: Contour, config: Config) -> Path:
     """Where the order search's result for this contour and physics is kept
-    ($MDRLT_CACHE, default ~/.cache/mdrlt)."""
-    from mdrlt import __version__
+    ($MDRLT_CACHE, default ~/.cache/mdrlt), keyed on the whole configuration and the code's
+    fingerprint, so another material or another commit never reuses an order."""
     key = json.dumps([np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
-                      asdict(config.sheet), asdict(config.sim), asdict(config.cut), __version__])
+                      asdict(config.sheet), asdict(config.sim), asdict(config.cut),
+                      code_fingerprint()])
     root = Path(os.environ.get("MDRLT_CACHE", Path.home() / ".cache" / "mdrlt"))
     return root / "orders" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
 

@@ -10,6 +10,7 @@ import mujoco
 
 from mdrlt.config import SheetConfig, SimConfig
 from mdrlt.sim.arms import arm_scene
+from mdrlt.sim.material import apply_membrane
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 SCENE_TEMPLATE = MODELS_DIR / "cutting" / "scene.xml"
@@ -65,6 +66,8 @@ def compile_scene(sheet: SheetConfig, sim: SimConfig) -> mujoco.MjModel:
         raise ValueError(f"unknown tools {sim.tools!r}; use kinematic or arm")
     xml = scene_xml(sheet, sim)
     model = arm_scene(xml) if sim.tools == "arm" else mujoco.MjModel.from_xml_string(xml)
+    if sheet.material != "isotropic":  # MuJoCo compiles the isotropic law itself
+        apply_membrane(model, sheet)
     # Per-vertex air damping (c = m / tau); MJCF's joint damping of flexcomp can't be set per dof.
     gauze = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_FLEX, "gauze")
     start, num = model.flex_vertadr[gauze], model.flex_vertnum[gauze]

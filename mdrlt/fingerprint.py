@@ -1,0 +1,26 @@
+"""A fingerprint of the code and models that produce simulated results, for cache keys: a cache
+entry made by other physics (another commit, an edited model) is never reused."""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+from pathlib import Path
+
+_PACKAGE = Path(__file__).resolve().parent
+_PHYSICS = ("config.py", "episode.py", "scoring.py", "contours/*.py", "sim/*.py")
+
+
+@functools.lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """sha256 (16 hex digits) over the sources that decide a simulated cut (the physics, the
+    episode loop, contours and scoring) and the MJCF models."""
+    from mdrlt.sim.scene import MODELS_DIR
+
+    h = hashlib.sha256()
+    files = [f for part in _PHYSICS for f in sorted(_PACKAGE.glob(part))]
+    files += sorted(Path(MODELS_DIR).rglob("*.xml"))
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
