@@ -49,7 +49,7 @@ def test_changing_the_material_invalidates_cached_orders(tmp_path, monkeypatch):
     from mdrlt.methods import choose_order
 
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
-    contour = get_testbed("H")
+    contour = get_testbed()["H"]
     tiny = Config().with_sheet(vertices=(9, 9))
     choose_order(contour, tiny)
     choose_order(contour, tiny)  # a hit: no new entry
