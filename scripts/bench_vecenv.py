@@ -1,0 +1,70 @@
+"""Benchmark vectorised tensioning environments; prints one JSON object.
+
+Env steps per second (all envs together, auto-resets included, random actions) for one env
+(DummyVecEnv), 2 envs stepped in threads (ThreadedVecEnv), 2 in subprocesses (SubprocVecEnv)
+and 2 one after the other (DummyVecEnv); medians over repeats, measured interleaved so that
+load from other processes hits every kind alike. The task is the training default: the
+nominal sheet (so resets come from the settled-state cache), contour A, one pinch point.
+
+Usage: python scripts/bench_vecenv.py [--steps 300] [--repeats 3] [--contour A]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+
+import numpy as np
+
+from mdrlt.config import Config
+from mdrlt.contours import load_contour
+from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.train import make_vec_env
+
+KINDS = {"1_env": (1, "dummy"), "2_threads": (2, "threads"), "2_subproc": (2, "subproc"),
+         "2_sequential": (2, "dummy")}
+
+
+def rate(contour, task, n_envs: int, kind: str, steps: int, seed: int) -> float:
+    """Env steps/s over `steps` vector steps (after a first reset, which is not timed)."""
+    venv = make_vec_env(contour, task, n_envs, seed=seed, vec_env=kind)
+    rng = np.random.default_rng(seed)
+    actions = rng.integers(venv.action_space.n, size=(steps, n_envs))
+    venv.reset()
+    t = time.perf_counter()
+    for a in actions:
+        venv.step(a)
+    r = steps * n_envs / (time.perf_counter() - t)
+    venv.close()
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=300, help="vector steps per measurement")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--contour", default="A")
+    args = ap.parse_args()
+    import torch
+    torch.set_num_threads(1)
+    contour = load_contour(args.contour)
+    task = TensionTaskConfig(pinch_mm=(50.0, 58.3), config=Config().nominal())
+    runs = {k: [] for k in KINDS}
+    for r in range(args.repeats):
+        for name, (n, kind) in KINDS.items():
+            runs[name].append(rate(contour, task, n, kind, args.steps, seed=r))
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    one = med["1_env"]
+    out = dict(contour=contour.name, steps=args.steps, repeats=args.repeats,
+               cpus=os.cpu_count(), load_avg_1min=round(os.getloadavg()[0], 2),
+               env_steps_per_s={k: round(v, 1) for k, v in med.items()},
+               speedup_over_1_env={k: round(v / one, 3) for k, v in med.items() if k != "1_env"},
+               all_runs={k: [round(x, 1) for x in v] for k, v in runs.items()})
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
