@@ -32,6 +32,7 @@ class TrainConfig:
     gae_lambda: float = 1.0  #: 1: advantages are Monte-Carlo returns minus the value baseline
     net_arch: tuple[int, ...] = (32, 32)  #: tanh MLP, like the Berkeley runs
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
+    vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
 
 
@@ -39,12 +40,22 @@ def _task_json(task: TensionTaskConfig) -> dict:
     return asdict(task)
 
 
-def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: int):
-    """`n_envs` environments, in subprocesses when more than one (one sheet per process)."""
+_RUN_ONLY = ("n_envs", "vec_env")  # settings that do not change what is learned
+
+
+def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: int,
+                 vec_env: str = "threads"):
+    """`n_envs` environments; more than one step in threads of this process ("threads",
+    `ThreadedVecEnv`), in subprocesses ("subproc") or one after the other ("dummy")."""
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from mdrlt.envs.gym_env import PatternCuttingEnv
+    from mdrlt.envs.threaded import ThreadedVecEnv
+    kinds = dict(threads=ThreadedVecEnv, dummy=DummyVecEnv,
+                 subproc=lambda fns: SubprocVecEnv(fns, start_method="fork"))
+    if vec_env not in kinds:
+        raise MdrltError(f"vec_env {vec_env!r}: choose from {', '.join(kinds)}")
     kw = {k: v for k, v in vars(task).items()}
 
     def factory(i):
@@ -55,7 +66,7 @@ def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: i
         return make
 
     fns = [factory(i) for i in range(n_envs)]
-    venv = SubprocVecEnv(fns, start_method="fork") if n_envs > 1 else DummyVecEnv(fns)
+    venv = kinds[vec_env](fns) if n_envs > 1 else DummyVecEnv(fns)
     venv.seed(seed)
     return venv
 
@@ -79,7 +90,7 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
     out.mkdir(parents=True, exist_ok=True)
     meta = dict(contour=contour.name, contour_points=np.round(contour.points, 6).tolist(),
                 closed=contour.closed, task=_task_json(task),
-                train={k: v for k, v in asdict(cfg).items() if k != "n_envs"})
+                train={k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY})
     cfg_path = out / "config.json"
     if cfg_path.exists():
         old = json.loads(cfg_path.read_text())
@@ -97,7 +108,7 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
     n_envs = max(1, cfg.n_envs)
     if cfg.batch % n_envs:
         raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
-    venv = make_vec_env(contour, task, n_envs, cfg.seed)
+    venv = make_vec_env(contour, task, n_envs, cfg.seed, cfg.vec_env)
     done, ckpt = _latest_checkpoint(out)
     try:
         if ckpt is not None:
