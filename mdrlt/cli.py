@@ -1,13 +1,94 @@
-"""The `mdrlt` command line. Bad input exits with code 2 and one line naming the problem."""
+"""The `mdrlt` command line. Bad input exits with code 2 and one line naming the problem;
+Ctrl-C exits 130 and SIGTERM 143, with one line, keeping the work that finished."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
+import signal
 import sys
+from collections import Counter
 from dataclasses import replace
+from pathlib import Path
 
 from mdrlt.errors import MdrltError
+from mdrlt.rundir import check_out_dir, check_out_file, check_search_run
+
+MAX_TRIALS = 10_000
+MAX_CANDIDATES = 1_000
+
+
+def _num(v) -> str:
+    """A number as people write it: 4294967295, 0.01, nan."""
+    return str(int(v)) if math.isfinite(v) and v == int(v) else f"{v:g}"
+
+
+def _in(lo, hi=math.inf, open_lo=False):
+    """A check that a number lies in [lo, hi] ((lo, hi] if open_lo), and what it says."""
+    what = (f"above {_num(lo)}" if open_lo else f"at least {_num(lo)}") + \
+        (f" and at most {_num(hi)}" if hi < math.inf else "")
+    return (lambda v: math.isfinite(v) and (v > lo if open_lo else v >= lo) and v <= hi), what
+
+
+#: every numeric option's range: argparse dest -> (check, what it must be); fps: see below
+RANGES = dict(seed=_in(0, 2**32 - 1), trials=_in(1, MAX_TRIALS),
+              candidates=_in(1, MAX_CANDIDATES), iterations=_in(1), batch=_in(1),
+              workers=_in(1), segment=_in(0), step_size=_in(0, open_lo=True),
+              gamma=_in(0, 1, open_lo=True))
+
+
+def check_ranges(args):
+    """MdrltError naming the first numeric option out of its range."""
+    ranges = dict(RANGES)
+    if hasattr(args, "fps"):  # only where rendering (its module loads the GL)
+        from mdrlt.render import MAX_FPS
+        ranges["fps"] = _in(0, MAX_FPS, open_lo=True)
+    for dest, (ok, what) in ranges.items():
+        v = getattr(args, dest, None)
+        if v is not None and not ok(v):
+            raise MdrltError(f"--{dest.replace('_', '-')} must be {what}, got {_num(v)}")
+
+
+def _xy(p) -> str:
+    """A point (mm) as "(58.333, 50)"."""
+    return "none" if p is None else "(" + ", ".join(f"{round(v, 3):g}" for v in p) + ")"
+
+
+def _say_cost(args, what: str, cost: Counter):
+    """Before a long job: what it will run (upper bounds), on stderr."""
+    n, p = cost["episodes"], cost["policies"]
+    parts = [f"{n} episodes"] * bool(n) + [
+        f"{p} TRPO polic{'y' if p == 1 else 'ies'} trained ({cost['steps']} environment "
+        "steps)"] * bool(p)
+    if parts and not args.json:
+        print(f"mdrlt: {what}: at most {', '.join(parts)}", file=sys.stderr, flush=True)
+
+
+def _order_episodes(contour, config) -> int:
+    """Episodes of the cutting-order search (none once cached)."""
+    from mdrlt.contours import candidate_orders, split_segments
+    from mdrlt.methods import _order_cache
+    return 0 if _order_cache(contour, config).exists() else \
+        len(candidate_orders(len(split_segments(contour))))
+
+
+def _method_cost(contour, method: str, trials: int, candidates: int, profile: str) -> Counter:
+    """Upper bounds of one method's work on one contour (no order search)."""
+    cost = Counter(episodes=trials)
+    if method in ("sfp", "stp"):
+        cost["episodes"] += candidates
+    elif method in LEARNED and profile:
+        from mdrlt.contours import split_segments
+        from mdrlt.search.multipoint import PROFILES
+        prof, n = PROFILES[profile], len(split_segments(contour))
+        m = prof.m_two if n <= 2 else prof.m_more
+        policies = prof.sdrlt_candidates if method == "sdrlt" else m * n
+        combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
+        cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
+                    episodes=policies + combos)
+    return cost
 
 
 def _load(spec: str):
@@ -45,22 +126,49 @@ def cmd_contours_show(args) -> int:
                                            round(float(s.points[:, 0].max()), 2)])
                           for s in segs],
                 joint_points_mm=[[round(float(x), 2), round(float(y), 2)] for x, y in joints])
+    png = _png_path(args.png) if args.png else None
     if not args.no_order:
+        _say_cost(args, f"{c.name}: cutting order", Counter(episodes=_order_episodes(c, Config())))
         plan, tried = choose_order(c, Config(), quiet=args.json)
         info["order"] = list(plan.order)
         info["reversed"] = plan.reverse
         info["order_ntb_mm2"] = round(min(s for _, s in tried), 2)
-    if args.png:
+    if png:
         from mdrlt.plots import show_contour
-        shown = show_contour(c, args.png, order=info.get("order"))
+        shown = show_contour(c, png, order=info.get("order"))
         info["png"] = shown["png"]
         info["candidates_mm"] = shown["candidates_mm"]
-    if args.json:
-        print(json.dumps(info))
-    else:
-        for k, v in info.items():
-            print(f"{k}: {v}")
+    print(json.dumps(info) if args.json else _show_text(info))
     return 0
+
+
+def _png_path(path) -> Path:
+    """--png's file: `.png` added where there is no suffix (as matplotlib does)."""
+    p = Path(path)
+    if not p.is_dir() and p.suffix == "":
+        p = p.with_name(p.name + ".png")
+    if p.suffix.lower() != ".png" and not p.is_dir():
+        raise MdrltError(f"--png {p}: name a .png file")
+    return check_out_file(p, "--png")
+
+
+def _show_text(info: dict) -> str:
+    """`contours show` for people."""
+    lines = [f"contour {info['contour']}: {'closed' if info['closed'] else 'open'}, "
+             f"{info['length_mm']:g} mm long, ideal area {info['ideal_area_mm2']:g} mm²",
+             f"segments: {len(info['segments'])}"]
+    lines += [f"  {s['index']}: {s['points']} points, x from {s['x_range_mm'][0]:g} to "
+              f"{s['x_range_mm'][1]:g} mm" for s in info["segments"]]
+    lines.append("joint points (mm): " + (", ".join(map(_xy, info["joint_points_mm"]))
+                                          or "none"))
+    if "order" in info:
+        lines.append(f"cutting order: {' '.join(map(str, info['order']))}"
+                     f"{' reversed' if info['reversed'] else ''} "
+                     f"(NTB {info['order_ntb_mm2']:g} mm²)")
+    if "png" in info:
+        lines.append(f"pinch candidates (mm): {', '.join(map(_xy, info['candidates_mm']))}")
+        lines.append(f"wrote {info['png']}")
+    return "\n".join(lines)
 
 
 def _config(args):
@@ -69,14 +177,25 @@ def _config(args):
     return replace(cfg, sim=replace(cfg.sim, tools=getattr(args, "tools", "kinematic")))
 
 
+def _needs_run(args):
+    """A learned method's search directory, checked."""
+    if args.method in LEARNED:
+        if not getattr(args, "run", None):
+            raise MdrltError(f"--method {args.method} needs --run DIR (from `mdrlt search`)")
+        check_search_run(args.run)
+
+
 def cmd_cut(args) -> int:
     from mdrlt.methods import run_baseline
     c = _load(args.contour)
-    if args.trials < 1:
-        raise MdrltError(f"--trials must be at least 1, got {args.trials}")
+    _needs_run(args)
+    if args.video:
+        check_out_file(args.video, "--video")
+    cost = _method_cost(c, args.method, args.trials, args.candidates, None)
+    if args.method not in LEARNED:
+        cost["episodes"] += _order_episodes(c, _config(args))
+    _say_cost(args, f"{c.name} {args.method}", cost)
     if args.method in LEARNED:
-        if not args.run:
-            raise MdrltError(f"--method {args.method} needs --run DIR (from `mdrlt search`)")
         from mdrlt.search.multipoint import cut_with_run
         run = cut_with_run(c, args.run, args.method, args.trials, args.seed, _config(args))
     else:
@@ -89,7 +208,7 @@ def cmd_cut(args) -> int:
         print(json.dumps(out))
     else:
         print(f"{out['contour']} {out['method']}: order {out['order']}"
-              f"{' reversed' if out['reversed'] else ''}, pinch point {out['pinch_point']}")
+              f"{' reversed' if out['reversed'] else ''}, pinch point {_xy(out['pinch_point'])}")
         for i, t in enumerate(out["trials"]):
             print(f"  trial {i}: {t['symmetric_difference_mm2']:8.1f} mm²  lattice "
                   f"{t['lattice_score']:4d}  pieces {t['pieces']}  "
@@ -113,8 +232,6 @@ def _render(contour, method, out_path, plan=None, args=None, seed=0, camera="top
         from mdrlt.search.jobs import LearnedController
         from mdrlt.search.multipoint import load_run
         from mdrlt.train import load_policy
-        if not getattr(args, "run", None):
-            raise MdrltError(f"--method {method} needs --run DIR (from `mdrlt search`)")
         plan, tasks, dirs = load_run(contour, args.run, method, config)
         controller = LearnedController(tasks, [load_policy(d) for d in dirs])
     info = render_method(contour, method, out_path, camera=camera, fps=fps,
@@ -125,6 +242,8 @@ def _render(contour, method, out_path, plan=None, args=None, seed=0, camera="top
 
 def cmd_render(args) -> int:
     c = _load(args.contour)
+    _needs_run(args)
+    check_out_file(args.out, "--out")
     info = _render(c, args.method, args.out, None, args, seed=args.seed, camera=args.camera,
                    fps=args.fps, size=args.size)
     print(json.dumps(info) if args.json else f"wrote {info['path']} and {info['png']} "
@@ -151,12 +270,13 @@ def cmd_train(args) -> int:
               gamma=args.gamma, seed=args.seed)
     if args.workers:
         kw["n_envs"] = args.workers
-    for k in ("iterations", "batch"):
-        if kw[k] < 1:
-            raise MdrltError(f"--{k} must be at least 1")
+    check_out_dir(args.out)
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
-    summary = train_policy(c, task, TrainConfig(**kw), args.out, quiet=args.json)
+    _say_cost(args, f"{c.name} TRPO", Counter(
+        episodes=0, policies=1, steps=args.iterations * args.batch))
+    summary = train_policy(c, task, TrainConfig(**kw), args.out, quiet=args.json,
+                           overwrite=args.overwrite)
     print(json.dumps(summary) if args.json else
           f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "
           f"{summary['first_mean_score_mm2']} -> {summary['last_mean_score_mm2']} mm²)")
@@ -164,15 +284,24 @@ def cmd_train(args) -> int:
 
 
 def cmd_search(args) -> int:
-    c = _load(args.contour)
-    if args.workers is not None and args.workers < 1:
-        raise MdrltError(f"--workers must be at least 1, got {args.workers}")
+    from mdrlt.config import Config
+    from mdrlt.experiments import profile_settings
+    from mdrlt.rundir import claim, contour_settings
     from mdrlt.search.multipoint import run_search
+    c = _load(args.contour)
+    out = check_out_dir(args.out)
+    claim({out: contour_settings(c, variant=args.variant, seed=args.seed,
+                                 profile=profile_settings(args.profile),
+                                 config=Config().to_dict())}, args.overwrite)
+    cost = _method_cost(c, args.variant, 0, 0, args.profile)
+    cost["episodes"] += _order_episodes(c, Config())
+    _say_cost(args, f"{c.name} {args.variant} search ({args.profile})", cost)
     sel = run_search(c, args.variant, args.out, profile=args.profile, seed=args.seed,
                      workers=args.workers, executor=args.executor, ray_address=args.ray_address,
                      quiet=args.json)
     print(json.dumps(sel) if args.json else
-          f"pinch points {sel['pinch_points']}, fixed pins {sel['fixed_pins']}: "
+          f"pinch points {', '.join(map(_xy, sel['pinch_points']))}, fixed pins "
+          f"{', '.join(map(_xy, sel['fixed_pins'])) or 'none'}: "
           f"{sel['best_symmetric_difference_mm2']} mm² ({sel['candidates_trained']} candidates, "
           f"{sel['combinations_evaluated']} combinations); cut with: mdrlt cut {args.contour} "
           f"--method {args.variant} --run {args.out}")
@@ -180,18 +309,23 @@ def cmd_search(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from mdrlt.experiments import reproduce, resolve_contours
-    if args.trials < 1:
-        raise MdrltError(f"--trials must be at least 1, got {args.trials}")
+    from mdrlt.config import Config
+    from mdrlt.experiments import BASELINE_CANDIDATES, reproduce, resolve_contours
     contours = resolve_contours(args.contours)
-    summary = reproduce(contours, args.out, methods=tuple(args.methods), trials=args.trials,
+    out = check_out_dir(args.out)
+    methods = tuple(dict.fromkeys(("ntb", *args.methods)))
+    cands = BASELINE_CANDIDATES[args.profile]
+    cost = sum((_method_cost(c, m, args.trials, cands, args.profile)
+                for c in contours for m in methods), Counter())
+    cost["episodes"] += sum(_order_episodes(c, Config()) for c in contours)
+    _say_cost(args, f"reproduce: {len(contours)} contours x {len(methods)} methods", cost)
+    summary = reproduce(contours, out, methods=methods, trials=args.trials,
                         seed=args.seed, profile=args.profile, workers=args.workers,
-                        executor=args.executor, ray_address=args.ray_address, quiet=args.json)
+                        executor=args.executor, ray_address=args.ray_address, quiet=args.json,
+                        overwrite=args.overwrite)
     if args.json:
         print(json.dumps(summary["overall"]))
         return 0
-    from pathlib import Path
-    out = Path(args.out)
     print((out / "table1.md").read_text())
     for m, o in summary["overall"].items():
         print(f"{m:>7}: improvement over NTB {o['mean_improvement_over_ntb']:+.3f}, "
@@ -207,8 +341,20 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's errors on one line too (exit 2)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
+
+
+def _overwrite(parser):
+    parser.add_argument("--overwrite", action="store_true",
+                        help="start over where --out holds a run of other settings")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
+    p = _Parser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
     sub = p.add_subparsers(dest="command", required=True)
 
     con = sub.add_parser("contours", help="the contour testbed and contour files")
@@ -233,7 +379,8 @@ def build_parser() -> argparse.ArgumentParser:
     cut.add_argument("--tools", default="kinematic", choices=["kinematic", "arm"],
                      help="kinematic: mocap tools (fast, default); arm: dVRK-like PSMs drive "
                           "the scissor and the gripper")
-    cut.add_argument("--trials", type=int, default=10, help="varied trials (default 10)")
+    cut.add_argument("--trials", type=int, default=10,
+                     help=f"varied trials (default 10, at most {MAX_TRIALS})")
     cut.add_argument("--seed", type=int, default=0)
     cut.add_argument("--candidates", type=int, default=10,
                      help="pinch-point candidates sfp/stp choose from (default 10)")
@@ -269,6 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--vary", action="store_true",
                     help="train on varied sheets (default: the nominal sheet, like the seed)")
     tr.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    _overwrite(tr)
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(func=cmd_train)
 
@@ -284,6 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     se.add_argument("--seed", type=int, default=0)
     se.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    _overwrite(se)
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_search)
 
@@ -299,22 +448,41 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--executor", default="local", choices=["local", "ray"])
     rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     rp.add_argument("--out", required=True, help="output directory (rerun to resume)")
+    _overwrite(rp)
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
     rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
     rp.set_defaults(func=cmd_reproduce)
     return p
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that the same clean-up runs."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
+        check_ranges(args)
         return args.func(args)
     except MdrltError as e:
-        print(f"mdrlt: error: {e}", file=sys.stderr)
+        print(f"mdrlt: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("mdrlt: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("mdrlt: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader left (`| head`): no more output, no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -2,14 +2,16 @@
 Table 1, Fig. 8 (mean relative improvement over NTB) and Fig. 9 (reliability).
 
 Output directory: `contours/<name>/<method>.json` (each method's trials, written when done, so
-rerunning resumes), `contours/<name>/search_<method>/` (search runs), `table1.csv`,
-`table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+rerunning resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search runs),
+`contours/<name>/settings.json` (what produced them: a rerun with other settings is refused,
+see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,7 @@ from mdrlt.config import Config
 from mdrlt.contours import Contour, get_testbed, load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.methods import BASELINES, run_baseline
-from mdrlt.train import _write_json
+from mdrlt.rundir import claim, contour_settings, finished, write_json as _write_json
 
 METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
 LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", mdrlt2="MDRLT-2")
@@ -49,8 +51,8 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
                profile: str, workers, executor, ray_address, config: Config,
                quiet: bool) -> dict:
     path = out / "contours" / contour.name / f"{method}.json"
-    if path.exists():
-        return json.loads(path.read_text())
+    if (res := finished(path)) is not None:
+        return res
     if method in BASELINES:
         run = run_baseline(contour, method, trials, seed, config,
                            candidates=BASELINE_CANDIDATES[profile], quiet=quiet)
@@ -66,10 +68,28 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     return res
 
 
+def profile_settings(profile: str) -> dict:
+    """A profile's name and sizes, as run directories record them."""
+    from mdrlt.search.multipoint import PROFILES
+    if profile not in PROFILES:
+        raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
+    return dict(name=profile, search=asdict(PROFILES[profile]),
+                baseline_candidates=BASELINE_CANDIDATES[profile])
+
+
+def run_settings(contour: Contour, trials: int, seed: int, profile: str, config: Config) -> dict:
+    """What every result of a contour's folder depends on (its `settings.json`)."""
+    return contour_settings(contour, trials=trials, seed=seed,
+                            profile=profile_settings(profile), config=config.to_dict())
+
+
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
               seed: int = 0, profile: str = "quick", workers=None, executor: str = "local",
-              ray_address=None, config: Config | None = None, quiet: bool = False) -> dict:
-    """Run everything (resuming) and write the tables and figures; returns the summary."""
+              ray_address=None, config: Config | None = None, quiet: bool = False,
+              overwrite: bool = False) -> dict:
+    """Run everything (resuming) and write the tables and figures; returns the summary.
+    A contour's folder holding other settings is refused before any work, unless
+    `overwrite` (then it starts over)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")
@@ -77,6 +97,8 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
         methods = ("ntb", *methods)  # the reference of the relative improvements
     out = Path(out_dir)
     config = config or Config()
+    claim({out / "contours" / c.name: run_settings(c, trials, seed, profile, config)
+           for c in contours}, overwrite)
     results: dict[str, dict[str, dict]] = {}
     for c in contours:
         results[c.name] = {}

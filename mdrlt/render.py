@@ -63,6 +63,8 @@ _LINE_PX = (2.0, 4.0)  # contour / cut, segment being cut
 _SIMPLIFY_MM = 0.25  # overlay polylines keep this close to the original
 _MAX_LINE_MM = 5.0  # and their lines no longer than this (about a mesh spacing)
 _X264 = ["-preset", "ultrafast", "-crf", "23", "-threads", "1"]  # cheap on the CPU, looks fine
+MAX_FPS = 240.0  #: frames per second of simulated time, at most
+MAX_SIDE = 4096  #: pixels per side of one camera's view, at most
 _EYE = np.eye(3).ravel()
 _ZERO = np.zeros(3)
 
@@ -102,13 +104,14 @@ def check_gl() -> str:
 
 
 def parse_size(text: str) -> tuple[int, int]:
-    """ "640x480" -> (640, 480); even sizes from 16 px (H.264 needs even sides)."""
+    """ "640x480" -> (640, 480); even sizes from 16 to MAX_SIDE px (H.264 needs even sides)."""
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
         raise MdrltError(f"--size must look like 640x480, got {text!r}") from None
-    if w < 16 or h < 16 or w % 2 or h % 2:
-        raise MdrltError(f"--size needs even width and height of at least 16, got {text!r}")
+    if not (16 <= w <= MAX_SIDE and 16 <= h <= MAX_SIDE) or w % 2 or h % 2:
+        raise MdrltError(f"--size needs even width and height from 16 to {MAX_SIDE}, "
+                         f"got {text!r}")
     return w, h
 
 
@@ -366,6 +369,7 @@ class EpisodeRecorder:
         simulated time (from now) and one of the final state; returns the EpisodeResult.
         A frame is read back when the next one is due, so that rendering overlaps the
         physics; `frames` counts them."""
+        check_fps(fps)
         sink = sink or (lambda frame: None)
         t0, n = self.sim.time_s, 0
 
@@ -439,10 +443,19 @@ class VideoWriter:
         return png
 
 
+def check_fps(fps: float) -> float:
+    """fps in (0, MAX_FPS]: a frame is due every 1/fps s, so 0 or less would never end."""
+    if not 0 < fps <= MAX_FPS:  # also NaN
+        raise MdrltError(f"--fps must be above 0 and at most {MAX_FPS:g}, got {fps:g}")
+    return fps
+
+
 def _check_out(path: str | Path) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".mp4":
         raise MdrltError(f"the video must be an .mp4 file, got {str(path)!r}")
+    if path.is_dir():
+        raise MdrltError(f"{path}: is a folder; name an .mp4 file")
     return path
 
 
@@ -498,6 +511,7 @@ def render_method(contour, method: str, out_path: str | Path, camera: str = "top
     from mdrlt.episode import Episode
     from mdrlt.methods import DEFAULT_CANDIDATES, controller_for, run_baseline
     _check_out(out_path)
+    check_fps(fps)
     check_gl()  # fail before the (long) setup phase
     config = config or Config()
     if controller is None:

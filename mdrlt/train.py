@@ -2,15 +2,17 @@
 
 A run directory holds `config.json`, `checkpoints/iter_NNNN.zip` (one per iteration),
 `progress.csv` (iteration, timesteps, mean_return, mean_score_mm2, wall_s), TensorBoard logs in
-`tb/`, and the final `policy.zip`. Rerunning the same command resumes from the last checkpoint.
+`tb/`, and the final `policy.zip`. Rerunning the same command resumes from the last readable
+checkpoint; other settings are refused (`mdrlt.rundir.claim`; config.json is the record).
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import os
+import signal
 import time
+import zipfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -19,6 +21,7 @@ import numpy as np
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
+from mdrlt.rundir import claim, contour_settings, write_json as _write_json
 
 
 @dataclass(frozen=True)
@@ -58,8 +61,13 @@ def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: i
         raise MdrltError(f"vec_env {vec_env!r}: choose from {', '.join(kinds)}")
     kw = {k: v for k, v in vars(task).items()}
 
+    parent = os.getpid()
+
     def factory(i):
         def make():
+            if os.getpid() != parent:  # a worker: the parent handles Ctrl-C and closes it
+                for sig in (signal.SIGINT, signal.SIGTERM):
+                    signal.signal(sig, signal.SIG_IGN)
             env = Monitor(PatternCuttingEnv(contour, **kw), info_keywords=("score_mm2",))
             env.reset(seed=seed + i)
             return env
@@ -71,37 +79,36 @@ def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: i
     return venv
 
 
+def readable(path: Path) -> bool:
+    """Whether `path` is an intact SB3 model file (a zip with its parts, checksums right)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            return {"data", "policy.pth"} <= set(z.namelist()) and z.testzip() is None
+    except (OSError, zipfile.BadZipFile, EOFError):
+        return False
+
+
 def _latest_checkpoint(out: Path) -> tuple[int, Path | None]:
-    cps = sorted((out / "checkpoints").glob("iter_*.zip"))
-    if not cps:
-        return 0, None
-    return int(cps[-1].stem.split("_")[1]), cps[-1]
+    """The last readable checkpoint (damaged ones are retrained and overwritten)."""
+    cps = sorted((out / "checkpoints").glob("iter_*.zip"), reverse=True)
+    good = next((p for p in cps if readable(p)), None)
+    return (0, None) if good is None else (int(good.stem.split("_")[1]), good)
 
 
 def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, out_dir,
-                 quiet: bool = False) -> dict:
-    """Train (or resume training) one tensioning policy; returns a summary dict."""
+                 quiet: bool = False, overwrite: bool = False) -> dict:
+    """Train (or resume training) one tensioning policy; returns a summary dict. `overwrite`
+    empties a run directory of other settings first."""
     import torch
     from sb3_contrib import TRPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm.auto import tqdm
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    meta = dict(contour=contour.name, contour_points=np.round(contour.points, 6).tolist(),
-                closed=contour.closed, task=_task_json(task),
-                train={k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY})
-    cfg_path = out / "config.json"
-    if cfg_path.exists():
-        old = json.loads(cfg_path.read_text())
-        if old.get("task") != json.loads(json.dumps(meta["task"])) or \
-                old.get("train") != json.loads(json.dumps(meta["train"])) or \
-                old.get("contour_points") != meta["contour_points"]:
-            raise MdrltError(f"{out}: holds a training run with other settings; "
-                             "use another --out or delete it")
-    else:
-        _write_json(cfg_path, meta)
-    if (out / "policy.zip").exists() and _latest_checkpoint(out)[0] >= cfg.iterations:
+    meta = contour_settings(contour, task=_task_json(task),
+                            train={k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY})
+    claim({out: meta}, overwrite, name="config.json")
+    if readable(out / "policy.zip") and _latest_checkpoint(out)[0] >= cfg.iterations:
         return _summary(out, resumed_from=cfg.iterations)
 
     torch.set_num_threads(1)
@@ -154,12 +161,6 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
     finally:
         venv.close()
     return _summary(out, resumed_from=done)
-
-
-def _write_json(path: Path, obj):
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(obj, indent=1))
-    os.replace(tmp, path)
 
 
 def _append_progress(out: Path, row: dict):

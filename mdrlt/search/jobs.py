@@ -3,7 +3,6 @@ candidate pinch point; cut a contour with one learned policy per stroke."""
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -13,7 +12,8 @@ from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import CutPlan, Episode, EpisodeResult
-from mdrlt.train import TrainConfig, _write_json, load_policy, train_policy
+from mdrlt.rundir import finished
+from mdrlt.train import TrainConfig, _write_json, load_policy, readable, train_policy
 
 
 def nominal(config: Config) -> Config:
@@ -32,11 +32,12 @@ class CandidateJob:
 
 def run_candidate(job: CandidateJob) -> dict:
     """Train the candidate's policy (resuming), score it on a nominal episode, write
-    `result.json` atomically; a candidate already scored is returned as it is."""
+    `result.json` atomically; a candidate already scored (its result and policy intact) is
+    returned as it is."""
     out = Path(job.out_dir)
     done = out / "result.json"
-    if done.exists():
-        return {**json.loads(done.read_text()), "resumed": True}
+    if (res := finished(done)) is not None and readable(out / "policy.zip"):
+        return {**res, "resumed": True}
     summary = train_policy(job.contour, job.task, job.train, out, quiet=True)
     task = replace(job.task, config=nominal(job.task.config))
     strokes = _strokes(job.contour, task)
@@ -119,8 +120,8 @@ class ComboJob:
 
 def score_combination(job: ComboJob) -> dict:
     out = Path(job.out_path)
-    if out.exists():
-        return json.loads(out.read_text())
+    if (res := finished(out)) is not None:
+        return res
     tasks = [replace(t, config=nominal(t.config)) for t in job.tasks]
     ep = _episode(job.contour, tasks[0], job.seed, 0, [t.pinch_mm for t in tasks])
     r = run_policies(ep, tasks, [load_policy(d) for d in job.policy_dirs])
