@@ -3,7 +3,9 @@
 Env steps per second (all envs together, auto-resets included, random actions) for one env
 (DummyVecEnv), 2 envs stepped in threads (ThreadedVecEnv), 2 in subprocesses (SubprocVecEnv)
 and 2 one after the other (DummyVecEnv); medians over repeats, measured interleaved so that
-load from other processes hits every kind alike. The task is the training default: the
+load from other processes hits every kind alike. `physics_2_threads_speedup` (bare mj_step
+on 2 sheets in 2 threads over 1) is the ceiling the machine offered during the run: on a
+shared machine it drops well below 2 when others use the cores. The task is the training default: the
 nominal sheet (so resets come from the settled-state cache), contour A, one pinch point.
 
 Usage: python scripts/bench_vecenv.py [--steps 300] [--repeats 3] [--contour A]
@@ -15,13 +17,16 @@ import argparse
 import json
 import os
 import statistics
+import threading
 import time
 
+import mujoco
 import numpy as np
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import make_vec_env
 
 KINDS = {"1_env": (1, "dummy"), "2_threads": (2, "threads"), "2_subproc": (2, "subproc"),
@@ -42,6 +47,29 @@ def rate(contour, task, n_envs: int, kind: str, steps: int, seed: int) -> float:
     return r
 
 
+def physics_speedup(steps: int = 200) -> float:
+    """mj_step/s of 2 settled sheets in 2 threads over 1 sheet in this thread."""
+    sims = [CuttingSim(Config().nominal()) for _ in range(2)]
+    for sim in sims:
+        sim.grasp((50.0, 58.3))
+        sim.settle()
+
+    def run(sim):
+        for _ in range(steps):
+            mujoco.mj_step(sim.model, sim.data)
+
+    t = time.perf_counter()
+    run(sims[0])
+    one = time.perf_counter() - t
+    threads = [threading.Thread(target=run, args=(sim,)) for sim in sims]
+    t = time.perf_counter()
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    return 2 * one / (time.perf_counter() - t)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=300, help="vector steps per measurement")
@@ -53,7 +81,9 @@ def main():
     contour = load_contour(args.contour)
     task = TensionTaskConfig(pinch_mm=(50.0, 58.3), config=Config().nominal())
     runs = {k: [] for k in KINDS}
+    ceiling = []
     for r in range(args.repeats):
+        ceiling.append(physics_speedup())
         for name, (n, kind) in KINDS.items():
             runs[name].append(rate(contour, task, n, kind, args.steps, seed=r))
     med = {k: statistics.median(v) for k, v in runs.items()}
@@ -62,6 +92,7 @@ def main():
                cpus=os.cpu_count(), load_avg_1min=round(os.getloadavg()[0], 2),
                env_steps_per_s={k: round(v, 1) for k, v in med.items()},
                speedup_over_1_env={k: round(v / one, 3) for k, v in med.items() if k != "1_env"},
+               physics_2_threads_speedup=round(statistics.median(ceiling), 3),
                all_runs={k: [round(x, 1) for x in v] for k, v in runs.items()})
     print(json.dumps(out))
 
