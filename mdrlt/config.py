@@ -52,10 +52,16 @@ class SimConfig:
 
     timestep_s: float = 0.01
     settle_s: float = 1.0  #: time the sheet hangs before the cut starts
-    pinch: Literal["servo", "weld"] = "servo"  #: stiff servos on the vertex's joints, or a weld
+    #: how pinch points hold vertices: driven exactly ("kinematic"), stiff servos on the vertex's
+    #: joints, or a weld (mdrlt/sim/pinch.py)
+    pinch: Literal["kinematic", "servo", "weld"] = "kinematic"
     servo_kp: float = 2e4  #: N/m
     servo_kv: float = 2.0  #: N s/m
     pin_slots: int = 8  #: pinch points that can be active at once (fixed pins + gripper)
+    #: grasper jaws (and fixed pins) hold every vertex within this rest distance of the grasped
+    #: one, as a rigid patch: 6 mm takes the 3 x 3 patch of the default grid, like the
+    #: Berkeley tensioner's ~31.6 of 500 units and a dVRK grasper's jaws; 0 = the vertex alone
+    jaw_radius_mm: float = 6.0
     weld_solref: tuple[float, float] = (-2e6, -200.0)  #: weld stiffness, damping (MuJoCo solref)
     #: "kinematic": teleported scissor and gripper; "arm": two dVRK-like PSMs move them
     tools: Literal["kinematic", "arm"] = "kinematic"

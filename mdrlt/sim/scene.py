@@ -11,6 +11,7 @@ import mujoco
 from mdrlt.config import SheetConfig, SimConfig
 from mdrlt.sim.arms import arm_scene
 from mdrlt.sim.material import apply_membrane
+from mdrlt.sim.pinch import patch_capacity
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 SCENE_TEMPLATE = MODELS_DIR / "cutting" / "scene.xml"
@@ -35,18 +36,21 @@ def scene_xml(sheet: SheetConfig, sim: SimConfig) -> str:
     pins = "\n      ".join(
         '<pin gridrange="{} {} {} {}"/>'.format(*_ROW_RANGES[r](nx, ny)) for r in sheet.pinned_rows)
     servos = welds = weld_bodies = ""
-    if sim.pinch == "servo":
-        servos = "".join(f'\n    <position name="pin{k}_{a}" joint="pinch_park" kp="0" kv="0"/>'
-                         for k in range(sim.pin_slots) for a in "xyz")
+    holds = [(k, i) for k in range(sim.pin_slots) for i in range(patch_capacity(sheet, sim))]
+    if sim.pinch == "kinematic":
+        pass
+    elif sim.pinch == "servo":
+        servos = "".join(f'\n    <position name="pin{k}_{i}_{a}" joint="pinch_park" kp="0" kv="0"/>'
+                         for k, i in holds for a in "xyz")
     elif sim.pinch == "weld":
         weld_bodies = "".join(f'\n    <body name="pin{k}_anchor" mocap="true" pos="0 0 -0.3"/>'
                               for k in range(sim.pin_slots))
         sr = sim.weld_solref
-        welds = "".join(f'\n    <connect name="pin{k}" body1="pin{k}_anchor" body2="pinch_park" '
+        welds = "".join(f'\n    <connect name="pin{k}_{i}" body1="pin{k}_anchor" body2="pinch_park" '
                         f'anchor="0 0 0" active="false" solref="{sr[0]} {sr[1]}" '
-                        f'solimp="0.999 0.9999 0.001"/>' for k in range(sim.pin_slots))
+                        f'solimp="0.999 0.9999 0.001"/>' for k, i in holds)
     else:
-        raise ValueError(f"unknown pinch mechanism {sim.pinch!r}; use servo or weld")
+        raise ValueError(f"unknown pinch mechanism {sim.pinch!r}; use kinematic, servo or weld")
     fields = dict(
         timestep=sim.timestep_s, gravity=-sheet.gravity_m_s2, cx=w / 2, cy=h / 2,
         cam_top_z=max(w, h) * 1.35, cam_obl_y=-0.9 * h, cam_obl_z=0.9 * max(w, h),

@@ -67,11 +67,13 @@ class SheetMesh:
     def n_elem(self) -> int:
         return len(self.elem)
 
-    def nearest_vertex(self, point_mm, free_only: bool = False) -> int:
-        """Index of the vertex whose rest position is nearest to `point_mm`."""
+    def nearest_vertex(self, point_mm, free_only: bool = False, exclude=()) -> int:
+        """Index of the vertex whose rest position is nearest to `point_mm` (not pinned to the
+        world if `free_only`, and not one of `exclude`)."""
         d = np.linalg.norm(self.rest_mm - np.asarray(point_mm, float)[:2], axis=1)
         if free_only:
             d = np.where(self.vert_body > 0, d, np.inf)
+        d[np.asarray(exclude, int)] = np.inf
         return int(np.argmin(d))
 
 

@@ -55,7 +55,7 @@ class CuttingSim:
         spacing = min(sheet.spacing_mm)
         self.cut = SheetCut(self.model, self.mesh,
                             recent_steps=int(np.ceil(2 * spacing / self.config.cut.step_mm)) + 2)
-        self.pins = PinchSlots(self.model, self.data, self.mesh, sim)
+        self.pins = PinchSlots(self.model, self.data, self.mesh, sheet, sim)
         self.gripper_slot = sim.pin_slots - 1
         self._scissor = self.model.body_mocapid[self.model.body("scissor").id]
         self._gripper = self.model.body_mocapid[self.model.body("gripper").id]
@@ -107,6 +107,7 @@ class CuttingSim:
                 self._arm_step()
         else:
             for _ in range(n):
+                self.pins.apply()
                 mujoco.mj_step(self.model, self.data)
         w = self.data.warning
         if w[_BADQPOS].number or w[_BADQVEL].number or w[_BADQACC].number:
@@ -116,6 +117,7 @@ class CuttingSim:
         self.arms.control(self.model.opt.timestep)
         if self._grip_offset is not None:
             self.pins.move(self.gripper_slot, self.arms.grasper.tip() + self._grip_offset)
+        self.pins.apply()
         mujoco.mj_step(self.model, self.data)
 
     def _wait(self, done: Callable[[], bool]):
@@ -184,7 +186,7 @@ class CuttingSim:
     def pin(self, point_mm) -> int:
         """Weld the vertex nearest `point_mm` to the world where it is now; returns the vertex."""
         v = self.mesh.nearest_vertex(point_mm, free_only=True)
-        if v in self._fixed or v == self.pins.vertex[self.gripper_slot]:
+        if v in self.pins.held():
             return v
         if len(self._fixed) >= self.gripper_slot:
             raise ValueError(f"at most {self.gripper_slot} fixed pins (SimConfig.pin_slots - 1)")
@@ -193,8 +195,10 @@ class CuttingSim:
         return v
 
     def grasp(self, point_mm) -> int:
-        """Close the gripper on the vertex nearest `point_mm`, where it is now."""
-        v = self.mesh.nearest_vertex(point_mm, free_only=True)
+        """Close the gripper on the vertex nearest `point_mm` that no fixed pin holds (and on its
+        jaw patch), where it is now."""
+        v = self.mesh.nearest_vertex(point_mm, free_only=True,
+                                     exclude=self.pins.held(but=self.gripper_slot))
         if self.arms:
             self._arm_grasp(v)
         else:
