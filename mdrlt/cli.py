@@ -18,6 +18,8 @@ from mdrlt.rundir import check_out_dir, check_out_file, check_search_run
 
 MAX_TRIALS = 10_000
 MAX_CANDIDATES = 1_000
+MAX_WORKERS = 256
+LONG_EPISODES = 50  #: jobs of this many episodes or more say so before they start
 
 
 def _num(v) -> str:
@@ -35,7 +37,7 @@ def _in(lo, hi=math.inf, open_lo=False):
 #: every numeric option's range: argparse dest -> (check, what it must be); fps: see below
 RANGES = dict(seed=_in(0, 2**32 - 1), trials=_in(1, MAX_TRIALS),
               candidates=_in(1, MAX_CANDIDATES), iterations=_in(1), batch=_in(1),
-              workers=_in(1), segment=_in(0), step_size=_in(0, open_lo=True),
+              workers=_in(1, MAX_WORKERS), segment=_in(0), step_size=_in(0, open_lo=True),
               gamma=_in(0, 1, open_lo=True))
 
 
@@ -57,13 +59,14 @@ def _xy(p) -> str:
 
 
 def _say_cost(args, what: str, cost: Counter):
-    """Before a long job: what it will run (upper bounds), on stderr."""
+    """Before a long job (training, or LONG_EPISODES episodes or more): what it will run
+    (upper bounds), on stdout, so that stderr holds nothing but progress and errors."""
     n, p = cost["episodes"], cost["policies"]
     parts = [f"{n} episodes"] * bool(n) + [
         f"{p} TRPO polic{'y' if p == 1 else 'ies'} trained ({cost['steps']} environment "
         "steps)"] * bool(p)
-    if parts and not args.json:
-        print(f"mdrlt: {what}: at most {', '.join(parts)}", file=sys.stderr, flush=True)
+    if (p or n >= LONG_EPISODES) and not args.json:
+        print(f"{what}: at most {', '.join(parts)}", flush=True)
 
 
 def _order_episodes(contour, config) -> int:

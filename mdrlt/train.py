@@ -107,16 +107,18 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
     out = Path(out_dir)
     meta = contour_settings(contour, task=_task_json(task),
                             train={k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY})
+    n_envs = max(1, cfg.n_envs)
+    if cfg.batch % n_envs:
+        raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
     claim({out: meta}, overwrite, name="config.json")
     if readable(out / "policy.zip") and _latest_checkpoint(out)[0] >= cfg.iterations:
         return _summary(out, resumed_from=cfg.iterations)
 
     torch.set_num_threads(1)
-    n_envs = max(1, cfg.n_envs)
-    if cfg.batch % n_envs:
-        raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
     venv = make_vec_env(contour, task, n_envs, cfg.seed, cfg.vec_env)
     done, ckpt = _latest_checkpoint(out)
+    bar = tqdm(total=cfg.iterations, initial=done, desc=f"{contour.name}: TRPO", unit="it",
+               disable=quiet)
     try:
         if ckpt is not None:
             model = TRPO.load(ckpt, env=venv, tensorboard_log=str(out / "tb"))
@@ -135,8 +137,6 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
                         rows.append((info["episode"]["r"], info.get("score_mm2", np.nan)))
                 return True
 
-        bar = tqdm(total=cfg.iterations, initial=done, desc=f"{contour.name}: TRPO",
-                   unit="it", disable=quiet)
         for it in range(done + 1, cfg.iterations + 1):
             rows: list = []
             t0 = time.perf_counter()
@@ -154,11 +154,11 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
             os.replace(tmp, out / "checkpoints" / f"iter_{it:04d}.zip")
             bar.update()
             bar.set_postfix(score_mm2=f"{score:.1f}")
-        bar.close()
         tmp = out / ".policy.tmp.zip"
         model.save(tmp)
         os.replace(tmp, out / "policy.zip")
     finally:
+        bar.close()
         venv.close()
     return _summary(out, resumed_from=done)
 

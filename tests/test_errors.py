@@ -78,6 +78,8 @@ CASES = {  # argv (given a fresh path), what the line names
     "negative step size": (lambda p: TRAIN + ["--step-size", "-1", "--out", str(p)],
                            "--step-size"),
     "gamma above 1": (lambda p: TRAIN + ["--gamma", "2", "--out", str(p)], "--gamma"),
+    "a fork bomb": (lambda p: ["search", "H", "--workers", "100000", "--out", str(p)],
+                    "--workers"),
     "negative segment": (lambda p: TRAIN + ["--segment", "-1", "--out", str(p)], "--segment"),
     "negative fps": (lambda p: ["render", "H", "--out", f"{p}.mp4", "--fps", "-1"], "--fps"),
     "zero fps": (lambda p: ["render", "H", "--out", f"{p}.mp4", "--fps", "0"], "--fps"),
@@ -129,7 +131,8 @@ def test_points_and_show_are_readable(tmp_path, capsys):
 
 def test_train_refuses_other_settings_and_redoes_damaged_files(tmp_path, capsys):
     out = tmp_path / "t"
-    assert run(TRAIN + ["--out", str(out)], capsys)[0] == 0
+    assert main(TRAIN[:-1] + ["--out", str(out)]) == 0  # not --json: the cost comes first
+    assert capsys.readouterr().out.startswith("H TRPO: at most 1 TRPO policy trained (20 ")
     before = snapshot(out)
     code, err = run(TRAIN + ["--seed", "3", "--out", str(out)], capsys)
     assert_one_line(code, err, "train.seed (0 there, 3 now)", "--overwrite")
@@ -155,6 +158,12 @@ def test_a_folder_of_other_files_is_never_emptied(tmp_path, capsys):
     code, err = run(TRAIN + ["--overwrite", "--out", str(tmp_path / "mine")], capsys)
     assert_one_line(code, err, "no config.json")
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"
+
+
+def test_a_refused_training_leaves_no_run_directory(tmp_path, capsys):
+    code, err = run(TRAIN + ["--workers", "3", "--out", str(tmp_path / "t")], capsys)
+    assert_one_line(code, err, "multiple")
+    assert not (tmp_path / "t").exists()  # so the corrected command is no "other settings"
 
 
 def test_search_refuses_other_settings(tmp_path, capsys):
@@ -193,4 +202,5 @@ def test_ctrl_c_of_train_exits_130_with_one_line(tmp_path):
     os.killpg(p.pid, signal.SIGINT)
     err = p.communicate(timeout=60)[1]
     assert p.returncode == 130 and "Traceback" not in err
-    assert "mdrlt: interrupted" in err and readable(out / "checkpoints" / "iter_0001.zip")
+    assert err.strip().splitlines()[-1] == "mdrlt: interrupted"
+    assert readable(out / "checkpoints" / "iter_0001.zip")
