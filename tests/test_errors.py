@@ -204,3 +204,35 @@ def test_ctrl_c_of_train_exits_130_with_one_line(tmp_path):
     assert p.returncode == 130 and "Traceback" not in err
     assert err.strip().splitlines()[-1] == "mdrlt: interrupted"
     assert readable(out / "checkpoints" / "iter_0001.zip")
+
+
+BASE = {"cut": ["cut", "H"], "render": ["render", "H", "--out", "v.mp4"],
+        "train": ["train", "H", "--pinch", "60", "50", "--out", "t"],
+        "search": ["search", "H", "--out", "s"],
+        "reproduce": ["reproduce", "--contours", "H", "--out", "r"]}
+BAD_NUMBERS = ["-1", "0", "-0.5", "nan", "inf", "1e12", "3x", ""]
+
+
+def test_every_bad_number_of_every_command_exits_2_at_once(tmp_path, capsys):
+    """Generated: each numeric option of each command with values out of its range."""
+    from mdrlt.cli import RANGES, build_parser
+    commands = next(a for a in build_parser()._actions if a.dest == "command").choices
+    cases = 0
+    t0 = time.time()
+    for name, argv in BASE.items():
+        for action in commands[name]._actions:
+            if action.type not in (int, float) or action.nargs is not None:
+                continue
+            for bad in BAD_NUMBERS:
+                try:
+                    v = action.type(bad)
+                except ValueError:
+                    v = None  # argparse refuses it
+                ok, _ = RANGES.get(action.dest, (lambda v: 0 < v <= 240, None))  # else: fps
+                if v is not None and ok(v):
+                    continue
+                assert_one_line(*run(argv + [action.option_strings[0], bad], capsys),
+                                action.option_strings[0])
+                cases += 1
+    assert cases > 60 and time.time() - t0 < 30
+    assert not any(tmp_path.iterdir())  # nothing written
