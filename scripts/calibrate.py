@@ -1,61 +1,128 @@
-"""Calibration of the default sheet: NTB vs SFP over the testbed for some membrane stiffnesses.
+"""Calibration of the default sheet: NTB vs SFP per shape, against the Berkeley simulator's gains.
 
-Nominal episodes (no trial variation), each contour cut in its own segment order, SFP with the
-best of `--candidates` sampled pinch points. Prints one JSON object; see docs/calibration.md.
+For each contour (testbed names, contour files, or `anchors`: the 14 Berkeley shapes in
+../shared/anchor-contours), NTB and SFP (best of `--candidates` pinch points, chosen on the
+nominal sheet) are cut over `--trials` varied trials, each in the contour's best cutting order.
+Per-shape gain = 1 - mean(SFP) / mean(NTB), on the symmetric difference and on the lattice score.
+Where the anchor folder's README lists Berkeley's published per-shape gains, prints the Spearman
+rank correlation with them. One JSON line per shape as it finishes (appended to `--out`, which
+makes the run resumable), then one summary object.
 
-Usage: python scripts/calibrate.py [--young 1e5 3e4] [--candidates 8] [--contours A B ...]
+Usage: python scripts/calibrate.py --contours anchors --material woven --shear-to-warp 0.05 \\
+           [--young 1e5] [--candidates 30] [--trials 10] [--out runs/calib/woven.jsonl]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
+from dataclasses import replace
+from pathlib import Path
+
 import numpy as np
+from scipy.stats import spearmanr
 
 from mdrlt.config import Config
-from mdrlt.contours import get_testbed, split_segments
-from mdrlt.episode import CutPlan, Episode
-from mdrlt.methods import select_pinch
-from mdrlt.policies import hold_still
-from mdrlt.sim.simulator import CuttingSim
+from mdrlt.contours import load_contour
+from mdrlt.methods import run_baseline
+
+ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contours"
+
+
+def berkeley_gains(folder: Path) -> dict[str, dict[str, float]]:
+    """{shape: {sfp, stp, sdrlt}} from the anchor README's table, if there is one."""
+    readme = folder / "README.md"
+    if not readme.exists():
+        return {}
+    rows = re.findall(r"^\| (pts_\d+) \| \d+ \| (\w+) \| ([-.\d]+) \| ([-.\d]+) \| ([-.\d]+) \|$",
+                      readme.read_text(), flags=re.M)
+    return {n: dict(kind=k, sfp=float(a), stp=float(b), sdrlt=float(c)) for n, k, a, b, c in rows}
+
+
+def contour_paths(names: list[str]) -> list[str]:
+    if names == ["anchors"]:
+        if not ANCHORS.is_dir():
+            raise SystemExit(f"no anchor contours at {ANCHORS}")
+        return sorted(map(str, ANCHORS.glob("*.npz")), key=lambda p: int(re.sub(r"\D", "", Path(p).stem)))
+    return names
+
+
+def sheet_config(args) -> Config:
+    cfg = Config().with_sheet(material=args.material, young_pa=args.young,
+                              shear_to_warp=args.shear_to_warp, weft_to_warp=args.weft_to_warp)
+    return replace(cfg, cut=replace(cfg.cut, reach_mm=args.reach_mm, capture_mm=args.capture_mm))
+
+
+def shape_row(path: str, cfg: Config, args) -> dict:
+    c = load_contour(path)
+    ntb = run_baseline(c, "ntb", args.trials, args.seed, cfg)
+    sfp = run_baseline(c, "sfp", args.trials, args.seed, cfg, candidates=args.candidates)
+
+    def mean(run, key):
+        return float(np.mean([getattr(t, key) for t in run.trials]))
+
+    def gain(key):
+        n = mean(ntb, key)
+        return round(1 - mean(sfp, key) / n, 3) if n else 0.0
+
+    return dict(shape=c.name, closed=c.closed, ntb_mm2=round(mean(ntb, "symmetric_difference_mm2"), 2),
+                sfp_mm2=round(mean(sfp, "symmetric_difference_mm2"), 2),
+                ntb_pieces=[t.pieces for t in ntb.trials], ntb_gap_mm=round(mean(ntb, "gap_mm"), 2),
+                gain=gain("symmetric_difference_mm2"), gain_lattice=gain("lattice_score"),
+                pinch_mm=[round(p, 3) for p in sfp.plan.pinch_for(0)])
+
+
+def summarize(rows: list[dict], reference: dict) -> dict:
+    g = np.array([r["gain"] for r in rows])
+    closed = np.array([r["closed"] for r in rows])
+    out = dict(n=len(rows), mean_gain=round(float(g.mean()), 3),
+               mean_gain_closed=round(float(g[closed].mean()), 3) if closed.any() else None,
+               mean_gain_open=round(float(g[~closed].mean()), 3) if (~closed).any() else None,
+               sfp_better=int((g > 0).sum()),
+               ntb_frees_closed=sum(p >= 2 for r in rows if r["closed"] for p in r["ntb_pieces"]))
+    ref = [r for r in rows if r["shape"] in reference]
+    if len(ref) >= 3:
+        for ours, theirs in (("gain", "sfp"), ("gain_lattice", "sfp"), ("gain", "sdrlt")):
+            rho = spearmanr([r[ours] for r in ref], [reference[r["shape"]][theirs] for r in ref])[0]
+            out[f"spearman_{ours}_vs_berkeley_{theirs}"] = round(float(rho), 3)
+    return out
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--young", type=float, nargs="+", default=[Config().sheet.young_pa])
-    ap.add_argument("--candidates", type=int, default=8)
-    ap.add_argument("--contours", nargs="+", default=None)
+    ap.add_argument("--contours", nargs="+", default=["anchors"])
+    ap.add_argument("--material", default=Config().sheet.material, choices=["woven", "isotropic"])
+    ap.add_argument("--young", type=float, default=Config().sheet.young_pa, help="Pa (warp)")
+    ap.add_argument("--shear-to-warp", type=float, default=Config().sheet.shear_to_warp)
+    ap.add_argument("--weft-to-warp", type=float, default=Config().sheet.weft_to_warp)
+    ap.add_argument("--reach-mm", type=float, default=Config().cut.reach_mm)
+    ap.add_argument("--capture-mm", type=float, default=Config().cut.capture_mm)
+    ap.add_argument("--candidates", type=int, default=30)
+    ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=None, help="JSON lines; reruns skip done shapes")
     args = ap.parse_args()
-    testbed = get_testbed()
-    names = args.contours or list(testbed)
-    out = {}
-    for young in args.young:
-        cfg = Config().with_sheet(young_pa=young).nominal()
-        sim = CuttingSim(cfg)
-        sim.settle()
-        z = sim.vertex_positions_mm()[:, 2]
-        sag = dict(max_mm=round(float(-z.min()), 2), mean_mm=round(float(-z.mean()), 2))
-        rows = {}
-        for name in names:
-            c = testbed[name]
-            plan = CutPlan(tuple(range(len(split_segments(c)))), False)
-            ntb = Episode(c, plan, cfg, sim=sim).run()
-            best, scored = select_pinch(c, plan, hold_still, cfg, args.candidates, args.seed, sim)
-            sfp = [s for _, s in scored]
-            rows[name] = dict(closed=c.closed, ntb_mm2=round(ntb.symmetric_difference_mm2, 1),
-                              ntb_pieces=ntb.pieces, sfp_best_mm2=round(min(sfp), 1),
-                              sfp_median_mm2=round(float(np.median(sfp)), 1),
-                              gain_best=round(1 - min(sfp) / ntb.symmetric_difference_mm2, 3),
-                              gain_median=round(1 - float(np.median(sfp)) /
-                                                ntb.symmetric_difference_mm2, 3))
-            print(json.dumps({"young_pa": young, name: rows[name]}), flush=True)
-        gains = [r["gain_best"] for r in rows.values()]
-        out[f"{young:g}"] = dict(
-            settled_sag=sag, contours=rows, mean_gain_best=round(float(np.mean(gains)), 3),
-            mean_gain_median=round(float(np.mean([r["gain_median"] for r in rows.values()])), 3),
-            sfp_better=int(sum(g > 0 for g in gains)), n=len(gains))
-    print(json.dumps(out))
+    cfg = sheet_config(args)
+    settings = dict(sheet=cfg.to_dict()["sheet"], cut=cfg.to_dict()["cut"], candidates=args.candidates, trials=args.trials,
+                    seed=args.seed)
+    done = {}
+    if args.out and args.out.exists():
+        for line in args.out.read_text().splitlines():
+            rec = json.loads(line)
+            if rec.get("settings") == settings:
+                done[rec["row"]["shape"]] = rec["row"]
+    rows = []
+    for path in contour_paths(args.contours):
+        name = Path(path).stem
+        row = done.get(name) or shape_row(path, cfg, args)
+        rows.append(row)
+        if name not in done and args.out:
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            with args.out.open("a") as f:
+                f.write(json.dumps(dict(settings=settings, row=row)) + "\n")
+        print(json.dumps(row), flush=True)
+    print(json.dumps(dict(settings=settings, summary=summarize(rows, berkeley_gains(ANCHORS)))))
 
 
 if __name__ == "__main__":
