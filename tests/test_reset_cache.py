@@ -1,15 +1,18 @@
 """Resets from a cached settled state give the same episodes as settling again."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from mdrlt.config import Config, SheetConfig
+from mdrlt.config import Config, SheetConfig, SimConfig
 from mdrlt.contours import load_contour, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.sim import settled
 from mdrlt.sim.simulator import CuttingSim
 
 SMALL = Config(sheet=SheetConfig(vertices=(13, 13)))  # with trial variation: young, mass != 1
+WELD = replace(SMALL, sim=SimConfig(pinch="weld"))
 CONTOUR = load_contour("H")
 PLAN = CutPlan(tuple(range(len(split_segments(CONTOUR)))), False)
 PLANS = {"ntb": PLAN,
@@ -25,7 +28,7 @@ def pull(episode):
 
 def cut(plan, sim, trial=1):
     """Run one episode; returns its result and the qpos after every step."""
-    e = Episode(CONTOUR, plan, SMALL, seed=5, trial=trial, sim=sim)
+    e = Episode(CONTOUR, plan, sim.config, seed=5, trial=trial, sim=sim)
     qpos = [sim.data.qpos.copy()]
     while not e.done:
         e.move_gripper(pull(e))
@@ -41,13 +44,14 @@ def cache(monkeypatch):
     return c
 
 
-@pytest.mark.parametrize("name", sorted(PLANS))
-def test_a_cached_reset_gives_the_same_episode_bit_for_bit(name, cache, monkeypatch):
+@pytest.mark.parametrize("name, config", [(name, SMALL) for name in sorted(PLANS)] +
+                         [("pins_and_pinch", WELD)])
+def test_a_cached_reset_gives_the_same_episode_bit_for_bit(name, config, cache, monkeypatch):
     plan = PLANS[name]
     monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
-    ref, ref_q = cut(plan, CuttingSim(SMALL))  # settled by stepping
+    ref, ref_q = cut(plan, CuttingSim(config))  # settled by stepping
     monkeypatch.setattr(settled, "CACHE", cache)
-    sim = CuttingSim(SMALL)
+    sim = CuttingSim(config)
     cut(plan, sim)  # a miss: settles and caches; the sheet is cut
     assert (cache.hits, cache.misses) == (0, 1)
     got, got_q = cut(plan, sim)  # a hit on the same (cut) sim
