@@ -1,8 +1,8 @@
 """dVRK-like PSM arm: model loading, attachment into a scene, and a Cartesian (IK) controller.
 
-The MJCF lives in ``models/psm`` (see its README). Names inside one PSM: joints and actuators
-``yaw pitch insertion roll wrist_pitch wrist_yaw`` (+ actuator ``jaw``, the total jaw opening),
-sites ``rcm`` and ``tool_tip``; an attached PSM carries its prefix on every name.
+The MJCF lives in ``mdrlt/models/psm`` (see its README). Names inside one PSM: joints and
+actuators ``yaw pitch insertion roll wrist_pitch wrist_yaw`` (+ actuator ``jaw``, the total jaw
+opening), sites ``rcm`` and ``tool_tip``; an attached PSM carries its prefix on every name.
 """
 
 from __future__ import annotations
@@ -12,7 +12,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-MODEL_DIR = Path(__file__).resolve().parents[2] / "models" / "psm"
+from mdrlt import models
+
+MODEL_DIR = models.path("psm")
 TOOLS = ("scissor", "grasper")
 ARM_JOINTS = ("yaw", "pitch", "insertion", "roll", "wrist_pitch", "wrist_yaw")
 DOWN = (0.0, 0.0, -1.0)

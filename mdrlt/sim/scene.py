@@ -1,20 +1,20 @@
-"""Assemble the cutting scene's MJCF (models/cutting/scene.xml) from the configuration."""
+"""Assemble the cutting scene's MJCF (mdrlt/models/cutting/scene.xml) from the configuration."""
 
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 from string import Template
 
 import mujoco
 
+from mdrlt import models
 from mdrlt.config import SheetConfig, SimConfig
 from mdrlt.sim.arms import arm_scene
 from mdrlt.sim.material import apply_membrane
 from mdrlt.sim.pinch import patch_capacity
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
-SCENE_TEMPLATE = MODELS_DIR / "cutting" / "scene.xml"
+MODELS_DIR = models.path()
+SCENE_TEMPLATE = models.path("cutting", "scene.xml")
 
 _ROW_RANGES = {  # flexcomp <pin gridrange="x0 y0 x1 y1"> per named border row
     "bottom": lambda nx, ny: (0, 0, nx - 1, 0),

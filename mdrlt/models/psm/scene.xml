@@ -39,7 +39,4 @@
     <camera name="tool" pos="0.12 -0.2 -0.02" xyaxes="0.857 0.514 0 -0.19 0.32 0.93"/>
   </worldbody>
 
-  <keyframe>
-    <key name="home" qpos="0 0 0.12 0 0 0 0.3 0.3" ctrl="0 0 0.12 0 0 0 0.6"/>
-  </keyframe>
 </mujoco>

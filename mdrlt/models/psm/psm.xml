@@ -124,4 +124,9 @@
     <position name="wrist_yaw" class="wrist" joint="wrist_yaw"/>
     <position name="jaw" class="wrist" tendon="tool_jaw"/>
   </actuator>
+
+  <keyframe>
+    <!-- tool pointing down at 0.12 m insertion, jaws open 0.6 rad -->
+    <key name="home" qpos="0 0 0.12 0 0 0 0.3 0.3" ctrl="0 0 0.12 0 0 0 0.6"/>
+  </keyframe>
 </mujoco>
