@@ -49,7 +49,7 @@ def cache(monkeypatch):
 def test_a_cached_reset_gives_the_same_episode_bit_for_bit(name, config, cache, monkeypatch):
     plan = PLANS[name]
     monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
-    ref, ref_q = cut(plan, CuttingSim(config))  # settled by stepping
+    ref, ref_q = cut(plan, CuttingSim(config))  # settled by CuttingSim.settle
     monkeypatch.setattr(settled, "CACHE", cache)
     sim = CuttingSim(config)
     cut(plan, sim)  # a miss: settles and caches; the sheet is cut

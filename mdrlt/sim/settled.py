@@ -36,7 +36,7 @@ class _Entry:
 
 
 class SettledStateCache:
-    """A bounded, thread-safe LRU of settled states (`maxsize=0`: never caches)."""
+    """A bounded, thread-safe LRU of settled states (`maxsize=0`: off, `CuttingSim.settle`)."""
 
     def __init__(self, maxsize: int = 64):
         self.maxsize = maxsize
@@ -85,10 +85,10 @@ def setup_key(young_scale: float, mass_scale: float, fixed_pins_mm, grasp_mm) ->
 
 def settle(sim, key, cache: SettledStateCache | None = None) -> bool:
     """Settle `sim` (already reset, pinned and grasping as `key` says) for `settle_s`, from the
-    cache where it holds `key`; returns True on a hit."""
+    cache where it holds `key`; returns True on a hit. A miss steps as `CuttingSim.settle`."""
     cache = CACHE if cache is None else cache
     n = int(round(sim.config.sim.settle_s / sim.model.opt.timestep))
-    if sim.arms is not None or n < 1:
+    if sim.arms is not None or n < 1 or cache.maxsize <= 0:
         sim.settle()
         return False
     full_key = (sim.config, key)
