@@ -54,6 +54,6 @@ def test_threads_give_the_transitions_of_sequential_stepping_for_the_same_seeds(
             assert np.array_equal(a.get("terminal_observation"), b.get("terminal_observation"))
             assert a.get("score_mm2") == b.get("score_mm2")
     assert threaded.env_method("get_wrapper_attr", "task")[1].cfg.pinch_mm == PINCHES[1]
-    threads = set().union(*threaded.get_attr("threads"))
-    assert threading.get_ident() not in threads and len(threads) > 1
+    threads = threaded.get_attr("threads")
+    assert threads[0] == {threading.get_ident()} and threading.get_ident() not in threads[1]
     threaded.close()
