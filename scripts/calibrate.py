@@ -16,43 +16,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 from scipy.stats import spearmanr
+from shapes import ANCHORS, JsonLines, add_physics_args, berkeley_gains, contour_paths, physics_config
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.methods import run_baseline
-
-ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contours"
-
-
-def berkeley_gains(folder: Path) -> dict[str, dict[str, float]]:
-    """{shape: {sfp, stp, sdrlt}} from the anchor README's table, if there is one."""
-    readme = folder / "README.md"
-    if not readme.exists():
-        return {}
-    rows = re.findall(r"^\| (pts_\d+) \| \d+ \| (\w+) \| ([-.\d]+) \| ([-.\d]+) \| ([-.\d]+) \|$",
-                      readme.read_text(), flags=re.M)
-    return {n: dict(kind=k, sfp=float(a), stp=float(b), sdrlt=float(c)) for n, k, a, b, c in rows}
-
-
-def contour_paths(names: list[str]) -> list[str]:
-    if names == ["anchors"]:
-        if not ANCHORS.is_dir():
-            raise SystemExit(f"no anchor contours at {ANCHORS}")
-        return sorted(map(str, ANCHORS.glob("*.npz")), key=lambda p: int(re.sub(r"\D", "", Path(p).stem)))
-    return names
-
-
-def sheet_config(args) -> Config:
-    cfg = Config().with_sheet(material=args.material, young_pa=args.young,
-                              shear_to_warp=args.shear_to_warp, weft_to_warp=args.weft_to_warp)
-    return replace(cfg, cut=replace(cfg.cut, reach_mm=args.reach_mm, capture_mm=args.capture_mm))
-
 
 def shape_row(path: str, cfg: Config, args) -> dict:
     c = load_contour(path)
@@ -92,35 +64,21 @@ def summarize(rows: list[dict], reference: dict) -> dict:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--contours", nargs="+", default=["anchors"])
-    ap.add_argument("--material", default=Config().sheet.material, choices=["woven", "isotropic"])
-    ap.add_argument("--young", type=float, default=Config().sheet.young_pa, help="Pa (warp)")
-    ap.add_argument("--shear-to-warp", type=float, default=Config().sheet.shear_to_warp)
-    ap.add_argument("--weft-to-warp", type=float, default=Config().sheet.weft_to_warp)
-    ap.add_argument("--reach-mm", type=float, default=Config().cut.reach_mm)
-    ap.add_argument("--capture-mm", type=float, default=Config().cut.capture_mm)
+    add_physics_args(ap)
     ap.add_argument("--candidates", type=int, default=30)
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=None, help="JSON lines; reruns skip done shapes")
     args = ap.parse_args()
-    cfg = sheet_config(args)
+    cfg = physics_config(args)
     settings = dict(sheet=cfg.to_dict()["sheet"], cut=cfg.to_dict()["cut"], candidates=args.candidates, trials=args.trials,
                     seed=args.seed)
-    done = {}
-    if args.out and args.out.exists():
-        for line in args.out.read_text().splitlines():
-            rec = json.loads(line)
-            if rec.get("settings") == settings:
-                done[rec["row"]["shape"]] = rec["row"]
+    store = JsonLines(args.out, settings)
     rows = []
     for path in contour_paths(args.contours):
-        name = Path(path).stem
-        row = done.get(name) or shape_row(path, cfg, args)
+        row = store.done.get(Path(path).stem) or shape_row(path, cfg, args)
+        store.add(row)
         rows.append(row)
-        if name not in done and args.out:
-            args.out.parent.mkdir(parents=True, exist_ok=True)
-            with args.out.open("a") as f:
-                f.write(json.dumps(dict(settings=settings, row=row)) + "\n")
         print(json.dumps(row), flush=True)
     print(json.dumps(dict(settings=settings, summary=summarize(rows, berkeley_gains(ANCHORS)))))
 

@@ -56,3 +56,25 @@ def test_changing_the_material_invalidates_cached_orders(tmp_path, monkeypatch):
     assert len(list(tmp_path.rglob("*.json"))) == 1
     choose_order(contour, tiny.with_sheet(material="woven"))
     assert len(list(tmp_path.rglob("*.json"))) == 2
+
+
+def test_open_cut_deviates_more_on_woven_gauze_and_a_pinch_helps():
+    """Low shear lets the material ahead of the blade move: an open cut (testbed H) strays
+    further under NTB than on the isotropic sheet of the same tensile stiffness, and holding a
+    good pinch point (SFP) brings it back."""
+    from mdrlt.config import Config
+    from mdrlt.contours import get_testbed, split_segments
+    from mdrlt.episode import CutPlan, Episode
+    from mdrlt.methods import select_pinch
+    from mdrlt.policies import hold_still
+
+    h = get_testbed()["H"]
+    plan = CutPlan(tuple(range(len(split_segments(h)))), False)
+    ntb = {}
+    for mat in ("isotropic", "woven"):
+        cfg = Config().with_sheet(vertices=(13, 13), material=mat).nominal()
+        ntb[mat] = Episode(h, plan, cfg).run().symmetric_difference_mm2
+    assert ntb["woven"] > 1.5 * ntb["isotropic"]
+    woven = Config().with_sheet(vertices=(13, 13), material="woven").nominal()
+    _, scored = select_pinch(h, plan, hold_still, woven, 4, 0)
+    assert min(s for _, s in scored) < 0.8 * ntb["woven"]

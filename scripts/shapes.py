@@ -1,0 +1,75 @@
+"""Shared by the calibration scripts: which contours to run (`anchors` = the 14 Berkeley shapes
+in ../shared/anchor-contours), Berkeley's published per-shape gains, and resumable JSON lines."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contours"
+
+
+def contour_paths(names: list[str]) -> list[str]:
+    """Contour arguments as given, with `anchors` expanded to the anchor files."""
+    out = []
+    for name in names:
+        if name != "anchors":
+            out.append(name)
+            continue
+        if not ANCHORS.is_dir():
+            raise SystemExit(f"no anchor contours at {ANCHORS}")
+        out += sorted(map(str, ANCHORS.glob("*.npz")), key=lambda p: int(re.sub(r"\D", "", Path(p).stem)))
+    return out
+
+
+def berkeley_gains(folder: Path = ANCHORS) -> dict[str, dict]:
+    """{shape: {kind, sfp, stp, sdrlt}} from the anchor README's table, if there is one."""
+    readme = folder / "README.md"
+    if not readme.exists():
+        return {}
+    rows = re.findall(r"^\| (pts_\d+) \| \d+ \| (\w+) \| ([-.\d]+) \| ([-.\d]+) \| ([-.\d]+) \|$",
+                      readme.read_text(), flags=re.M)
+    return {n: dict(kind=k, sfp=float(a), stp=float(b), sdrlt=float(c)) for n, k, a, b, c in rows}
+
+
+class JsonLines:
+    """Rows already computed under the same settings (by shape) and appending new ones."""
+
+    def __init__(self, path: Path | None, settings: dict):
+        self.path, self.settings, self.done = path, settings, {}
+        if path and path.exists():
+            for line in path.read_text().splitlines():
+                rec = json.loads(line)
+                if rec.get("settings") == settings:
+                    self.done[rec["row"]["shape"]] = rec["row"]
+
+    def add(self, row: dict):
+        if self.path and row["shape"] not in self.done:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with self.path.open("a") as f:
+                f.write(json.dumps(dict(settings=self.settings, row=row)) + "\n")
+        self.done[row["shape"]] = row
+
+
+def add_physics_args(ap):
+    """Options for the sheet's material and the blade (defaults: the default Config)."""
+    from mdrlt.config import Config
+
+    d = Config()
+    ap.add_argument("--material", default=d.sheet.material, choices=["woven", "isotropic"])
+    ap.add_argument("--young", type=float, default=d.sheet.young_pa, help="Pa (warp)")
+    ap.add_argument("--shear-to-warp", type=float, default=d.sheet.shear_to_warp)
+    ap.add_argument("--weft-to-warp", type=float, default=d.sheet.weft_to_warp)
+    ap.add_argument("--reach-mm", type=float, default=d.cut.reach_mm)
+    ap.add_argument("--capture-mm", type=float, default=d.cut.capture_mm)
+
+
+def physics_config(args):
+    from dataclasses import replace
+
+    from mdrlt.config import Config
+
+    cfg = Config().with_sheet(material=args.material, young_pa=args.young,
+                              shear_to_warp=args.shear_to_warp, weft_to_warp=args.weft_to_warp)
+    return replace(cfg, cut=replace(cfg.cut, reach_mm=args.reach_mm, capture_mm=args.capture_mm))
