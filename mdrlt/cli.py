@@ -358,6 +358,8 @@ def _overwrite(parser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
+    from mdrlt import __version__
+    p.add_argument("--version", action="version", version=f"mdrlt {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     con = sub.add_parser("contours", help="the contour testbed and contour files")

@@ -20,21 +20,11 @@ import ctypes.util
 import importlib
 import os
 import queue
-import sys
 import threading
 from pathlib import Path
 from typing import Callable, Sequence
 
-#: the library each headless backend loads
-_GL_LIBRARIES = {"egl": "EGL", "osmesa": "OSMesa"}
-_requested = os.environ.get("MUJOCO_GL", "").strip().lower()
-if "mujoco" not in sys.modules and _requested in _GL_LIBRARIES \
-        and not ctypes.util.find_library(_GL_LIBRARIES[_requested]):
-    # mujoco loads MUJOCO_GL's backend on import and fails to import at all where its library
-    # is missing; load it without GL, so that only rendering fails (`gl_context` says why).
-    os.environ["MUJOCO_GL"] = "disable"
-    import mujoco  # noqa: E402
-    os.environ["MUJOCO_GL"] = _requested
+from mdrlt._gl import LIBRARIES as _GL_LIBRARIES  # (sets the GL defaults before mujoco loads)
 
 import imageio.v3 as iio  # noqa: E402
 import imageio_ffmpeg  # noqa: E402

@@ -22,7 +22,7 @@ class PatternCuttingEnv(gymnasium.Env):
     def __init__(self, contour: str | Contour = "A", render_mode: str | None = None, **task):
         from mdrlt.envs.suite import make_environment
         c = contour if isinstance(contour, Contour) else load_contour(contour)
-        self._env = make_environment(c, task, random=0)
+        self._env = make_environment(c, random=0, **task)
         self.task = self._env.task
         self.render_mode = render_mode
         aspec = self._env.action_spec()

@@ -1,7 +1,9 @@
 """The tensioning MDP as a dm_control suite domain.
 
-`load("contour_a", task_kwargs={"pinch_mm": (50, 60)})` returns a `control.Environment` whose
-episode cuts testbed contour A (or one segment of it) while the agent moves the gripper.
+`load("contour_a", pinch_mm=(50, 60))` (or, as dm_control spells it, `task_kwargs={...}`)
+returns a `control.Environment` whose episode cuts testbed contour A (or one segment of it)
+while the agent moves the gripper; the task constructors (`SUITE`, `ALL_TASKS`) take the same
+keywords: the fields of `TensionTaskConfig`, `environment_kwargs` and `random`.
 
 MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2):
 - actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
@@ -14,7 +16,9 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
 - reward: dense, minus the deviation area added by each step (trapezoid rule on the cut's
   distance to the ideal contour, mm²), with a terminal correction so the return is exactly
   minus the episode's score: the whole contour's symmetric difference (mm²), or for a segment
-  episode the change in it that the segment makes (later segments taken as ideally cut).
+  episode the change in it that the segment makes (later segments taken as ideally cut). It is
+  computed in `after_step`; `get_reward` and `get_observation` only read state.
+  `visualize_reward=True` tints the scissor red in proportion to the step's deviation.
 - an episode is one segment (`segment=k`, the earlier ones cut first without tension) or the
   whole contour (`segment=None`); discount 1.
 """
@@ -33,9 +37,10 @@ from dm_control.utils import containers
 from dm_env import specs
 
 from mdrlt.config import Config
-from mdrlt.contours import Contour, load_contour, split_segments, testbed_names
-from mdrlt.episode import CutPlan, Episode
+from mdrlt.contours import Contour, load_contour, testbed_names
+from mdrlt.episode import Episode
 from mdrlt.errors import MdrltError
+from mdrlt.plan import make_plan
 from mdrlt.sim.simulator import CuttingSim
 
 SUITE = containers.TaggedTasks()
@@ -103,19 +108,11 @@ class TensionTask(base.Task):
     def __init__(self, contour: Contour, cfg: TensionTaskConfig, random=None):
         super().__init__(random=random)
         self.contour, self.cfg = contour, cfg
-        n_seg = len(split_segments(contour))
-        order = cfg.order if cfg.order is not None else tuple(range(n_seg))
-        if sorted(order) != list(range(n_seg)):
-            raise MdrltError(f"order {order} is not a permutation of the {n_seg} segments")
+        self.plan = make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm)
+        n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
             raise MdrltError(f"segment {cfg.segment} out of range: contour {contour.name} has "
                              f"{n_seg} segments (0..{n_seg - 1})")
-        pinch = cfg.pinch_mm if cfg.pinch_mm is not None else _default_pinch(contour)
-        w, h = contour.sheet_mm
-        if not (0 <= pinch[0] <= w and 0 <= pinch[1] <= h):
-            raise MdrltError(f"pinch point ({pinch[0]:g}, {pinch[1]:g}) mm is off the "
-                             f"{w:g} x {h:g} mm sheet")
-        self.plan = CutPlan(order, cfg.reverse, tuple(cfg.fixed_pins_mm)).with_pinch(pinch)
         self.first = cfg.segment or 0
         self.last = cfg.segment if cfg.segment is not None else n_seg - 1
         self._episode: Episode | None = None
@@ -157,7 +154,7 @@ class TensionTask(base.Task):
         e.run(until_stroke=self.first)  # earlier segments: cut without tension
         self._start_score = (e.partial_symmetric_difference_mm2(self.first)
                              if self.cfg.segment is not None else 0.0)
-        self._accumulated = 0.0
+        self._accumulated = self._reward = 0.0
         self._last_dist, self._last_stroke = None, -1
         self._cursor = len(e.cut_log)
         super().initialize_episode(physics)
@@ -205,16 +202,30 @@ class TensionTask(base.Task):
         return out.ravel()
 
     # -------------------------------------------------------------- rewarding
-    def get_reward(self, physics: Physics) -> float:
+    def after_step(self, physics: Physics):
+        """Score the step just taken (`get_reward` returns it)."""
         e = physics.episode
         total = self._dense_area(e)
         if self._finished(e):
             final = (e.partial_symmetric_difference_mm2(self.last + 1) - self._start_score
                      if self.cfg.segment is not None else e.result().symmetric_difference_mm2)
             total = final  # the terminal correction: the return is exactly -score
-        r = -(total - self._accumulated)
+        self._reward = -float(total - self._accumulated)
         self._accumulated = total
-        return float(r)
+        if self.visualize_reward:
+            self._show_reward(physics)
+
+    def get_reward(self, physics: Physics) -> float:
+        return self._reward
+
+    def _show_reward(self, physics: Physics):
+        """Tint the scissor from steel (no deviation) to red (1 mm of deviation or more)."""
+        rgba = physics.named.model.mat_rgba
+        if not hasattr(self, "_steel"):
+            self._steel = rgba["steel"].copy()
+        scale = self.cfg.points_per_action * physics.episode.config.cut.step_mm
+        f = min(1.0, max(0.0, -self._reward) / scale)
+        rgba["steel"] = (1 - f) * self._steel + f * np.array([0.9, 0.1, 0.1, 1.0])
 
     def _dense_area(self, e: Episode) -> float:
         """Deviation area so far (mm²): trapezoids of the cut's distance to the contour over
@@ -246,17 +257,11 @@ def flatten_observation(obs) -> np.ndarray:
     return np.concatenate([np.asarray(v, np.float32).ravel() for v in obs.values()])
 
 
-def _default_pinch(contour: Contour) -> tuple[float, float]:
-    c = contour.ideal_region().centroid if contour.closed else contour.line.centroid
-    return (float(c.x), float(c.y))
-
-
-def make_environment(contour: Contour, task_kwargs: dict | None = None,
-                     environment_kwargs: dict | None = None, random=None) -> control.Environment:
-    """A dm_control environment for any contour."""
-    kw = dict(task_kwargs or {})
-    cfg = kw.pop("cfg", None) or TensionTaskConfig()
-    cfg = replace(cfg, **kw)
+def make_environment(contour: Contour, *, environment_kwargs: dict | None = None, random=None,
+                     cfg: TensionTaskConfig | None = None, **fields) -> control.Environment:
+    """A dm_control environment for any contour; `fields` of `TensionTaskConfig` replace
+    `cfg`'s."""
+    cfg = replace(cfg or TensionTaskConfig(), **fields)
     task = TensionTask(contour, cfg, random=random)
     physics = task.make_physics()
     env_kw = dict(environment_kwargs or {})
@@ -266,8 +271,8 @@ def make_environment(contour: Contour, task_kwargs: dict | None = None,
 
 
 def _register(name: str):
-    def task(task_kwargs=None, environment_kwargs=None, random=None):
-        return make_environment(load_contour(name), task_kwargs, environment_kwargs, random)
+    def task(**kwargs):
+        return make_environment(load_contour(name), **kwargs)
     task.__name__ = f"contour_{name.lower()}"
     task.__doc__ = f"Tension while cutting testbed contour {name}."
     SUITE.add("testbed", "closed" if load_contour(name).closed else "open")(task)
@@ -278,18 +283,21 @@ for _n in testbed_names():
 
 
 @SUITE.add("file")
-def contour_file(path: str, task_kwargs=None, environment_kwargs=None, random=None):
+def contour_file(path: str, **kwargs):
     """Tension while cutting the contour in a JSON or Berkeley .npz file."""
-    return make_environment(load_contour(path), task_kwargs, environment_kwargs, random)
+    return make_environment(load_contour(path), **kwargs)
 
 
 ALL_TASKS = tuple(SUITE.keys())
 
 
 def load(task_name: str, task_kwargs: dict | None = None, environment_kwargs: dict | None = None,
-         random=None, **extra) -> control.Environment:
-    """Load a task by name (`ALL_TASKS`), dm_control style."""
+         visualize_reward: bool = False, **kwargs) -> control.Environment:
+    """Load a task by name (`ALL_TASKS`), dm_control style: `task_kwargs` and `kwargs` go to
+    its constructor (`random`, `path` for `contour_file`, fields of `TensionTaskConfig`)."""
     if task_name not in SUITE:
         raise MdrltError(f"unknown task {task_name!r}; choose from {', '.join(ALL_TASKS)}")
-    return SUITE[task_name](task_kwargs=task_kwargs, environment_kwargs=environment_kwargs,
-                            random=random, **extra)
+    env = SUITE[task_name](**{**(task_kwargs or {}), **kwargs},
+                           environment_kwargs=environment_kwargs)
+    env.task.visualize_reward = visualize_reward
+    return env

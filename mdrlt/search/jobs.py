@@ -11,7 +11,8 @@ import numpy as np
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
-from mdrlt.episode import CutPlan, Episode, EpisodeResult
+from mdrlt.episode import Episode, EpisodeResult
+from mdrlt.plan import make_plan
 from mdrlt.rundir import finished
 from mdrlt.train import TrainConfig, _write_json, load_policy, readable, train_policy
 
@@ -40,11 +41,10 @@ def run_candidate(job: CandidateJob) -> dict:
         return {**res, "resumed": True}
     summary = train_policy(job.contour, job.task, job.train, out, quiet=True)
     task = replace(job.task, config=nominal(job.task.config))
-    strokes = _strokes(job.contour, task)
-    tasks = [task if job.task.segment is None or k == job.task.segment else None
-             for k in range(strokes)]
-    policies = [load_policy(out) if t is not None else None for t in tasks]
     ep = _episode(job.contour, task, job.seed, 0)
+    tasks = [task if job.task.segment is None or k == job.task.segment else None
+             for k in range(len(ep.plan.order))]
+    policies = [load_policy(out) if t is not None else None for t in tasks]
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
              - ep.partial_symmetric_difference_mm2(job.task.segment)
@@ -55,15 +55,11 @@ def run_candidate(job: CandidateJob) -> dict:
     return {**res, "resumed": False}
 
 
-def _strokes(contour: Contour, task: TensionTaskConfig) -> int:
-    return len(TensionTask(contour, task).plan.order)
-
-
 def _episode(contour, task: TensionTaskConfig, seed: int, trial: int,
              pinch_points=None) -> Episode:
-    t = TensionTask(contour, task)
-    plan = t.plan if pinch_points is None else CutPlan(
-        t.plan.order, t.plan.reverse, t.plan.fixed_pins, tuple(map(tuple, pinch_points)))
+    """An episode of `task`'s plan, with `pinch_points` (one per stroke) if given."""
+    plan = make_plan(contour, task.pinch_mm, task.order, task.reverse, task.fixed_pins_mm,
+                     pinch_points)
     return Episode(contour, plan, task.config, seed=seed, trial=trial)
 
 
