@@ -79,3 +79,28 @@ def test_the_lru_is_bounded_and_drops_the_least_recently_used():
     assert c.get("a") == 1  # "b" is now the least recently used
     c.put("c", 3)
     assert len(c) == 2 and c.get("b") is None and c.get("a") == 1 and c.get("c") == 3
+
+
+def test_gymnasium_episodes_from_cached_resets_equal_settled_ones(cache, monkeypatch):
+    from mdrlt.envs import PatternCuttingEnv
+
+    def episodes(env, n=2):
+        rng = np.random.default_rng(0)
+        out = []
+        for _ in range(n):
+            obs, _ = env.reset(seed=1)
+            done, steps = False, [np.append(obs, 0.0)]
+            while not done:
+                obs, reward, done, _, info = env.step(int(rng.integers(5)))
+                steps.append(np.append(obs, reward))
+            out.append((np.array(steps), info["score_mm2"]))
+        return out
+
+    task = dict(pinch_mm=(60.0, 50.0), config=SMALL.nominal())
+    monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
+    ref = episodes(PatternCuttingEnv("H", **task))
+    monkeypatch.setattr(settled, "CACHE", cache)
+    got = episodes(PatternCuttingEnv("H", **task))
+    assert (cache.misses, cache.hits) == (1, 2)  # the env's construction; both resets
+    for (a, s), (b, t) in zip(ref, got):
+        assert np.array_equal(a, b) and s == t
