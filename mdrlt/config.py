@@ -30,8 +30,8 @@ class SheetConfig:
     mass_kg: float = 0.002  #: whole sheet (gauze ~ 200 g/m²)
     #: "woven": orthotropic gauze (warp along x, weft along y, low in-plane shear);
     #: "isotropic": the Saint Venant-Kirchhoff membrane of MuJoCo's own flex (G = E / 2(1 + nu))
-    material: Literal["woven", "isotropic"] = "isotropic"
-    young_pa: float = 1e5  #: Young's modulus (warp for woven; calibrated, docs/calibration.md)
+    material: Literal["woven", "isotropic"] = "woven"
+    young_pa: float = 2e4  #: Young's modulus (warp for woven; calibrated, docs/calibration.md)
     poisson: float = 0.3  #: nu_warp,weft
     weft_to_warp: float = 1.0  #: woven: E_weft / E_warp
     shear_to_warp: float = 0.05  #: woven: in-plane shear modulus G / E_warp
@@ -74,7 +74,10 @@ class CutConfig:
     step_mm: float = 1.0  #: trajectory resolution (the contour resampled at this step)
     steps_per_point: int = 1  #: physics steps per trajectory point (speed = step / (n dt))
     kerf_mm: float = 1.0  #: width of material the blade removes
-    reach_mm: float = 20.0  #: the blade cuts material at most this far below the sheet plane
+    #: the blade cuts the top-most material under it down to this far below the sheet plane:
+    #: scissor jaws close through what hangs beneath them (like the Berkeley scissor, which
+    #: cuts every point within reach in plan view); docs/calibration.md measures 20 vs 100 mm
+    reach_mm: float = 100.0
     capture_mm: float = 2.0  #: the blade catches material edges this close (plan view)
     max_gripper_displacement_mm: float = 10.0  #: tension moves beyond this are ignored
 

@@ -34,6 +34,10 @@ class TrainConfig:
     gamma: float = 1.0
     gae_lambda: float = 1.0  #: 1: advantages are Monte-Carlo returns minus the value baseline
     net_arch: tuple[int, ...] = (32, 32)  #: tanh MLP, like the Berkeley runs
+    #: initial logit of "stay" over the four moves (discrete actions): 0 starts uniform, like
+    #: the seed; b > 0 starts near holding still (p(stay) = e^b / (e^b + 4)), so that TRPO's
+    #: small KL steps refine SFP instead of having to learn to stand still
+    stay_bias: float = 0.0
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
     vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
@@ -129,6 +133,7 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
                          policy_kwargs=dict(net_arch=list(cfg.net_arch),
                                             activation_fn=torch.nn.Tanh),
                          tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
+            _bias_stay(model, task, cfg.stay_bias)
 
         class Episodes(BaseCallback):
             def _on_step(self) -> bool:
@@ -146,7 +151,7 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
             score = float(np.nanmean([s for _, s in rows])) if rows else float("nan")
             _append_progress(out, dict(iteration=it, timesteps=int(model.num_timesteps),
                                        mean_return=round(ret, 4), mean_score_mm2=round(score, 4),
-                                       episodes=len(rows),
+                                       episodes=len(rows), entropy=round(_entropy(model), 4),
                                        wall_s=round(time.perf_counter() - t0, 3)))
             tmp = out / "checkpoints" / f".iter_{it:04d}.tmp.zip"
             tmp.parent.mkdir(exist_ok=True)
@@ -161,6 +166,23 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
         bar.close()
         venv.close()
     return _summary(out, resumed_from=done)
+
+
+def _entropy(model) -> float:
+    """Mean entropy (nats) of the policy's action distribution over the last batch's states."""
+    import torch
+    obs = model.rollout_buffer.observations.reshape(-1, *model.observation_space.shape)
+    with torch.no_grad():
+        dist = model.policy.get_distribution(torch.as_tensor(obs, dtype=torch.float32))
+        return float(dist.entropy().mean())
+
+
+def _bias_stay(model, task: TensionTaskConfig, bias: float):
+    """Start the categorical policy with logit `bias` on "stay" (action 0)."""
+    if bias and task.discrete and task.stay:
+        import torch
+        with torch.no_grad():
+            model.policy.action_net.bias[0] += bias
 
 
 def _append_progress(out: Path, row: dict):

@@ -44,6 +44,8 @@ from mdrlt.plan import make_plan
 from mdrlt.sim.simulator import CuttingSim
 
 SUITE = containers.TaggedTasks()
+#: observation entries are in cm, clipped to +-OBS_CLIP (50 mm)
+OBS_CLIP = 5.0
 _MOVES = np.array([[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1]], float)
 
 
@@ -183,10 +185,12 @@ class TensionTask(base.Task):
         x = sim.vertex_positions_mm()[self._fiducials]
         rest = np.column_stack([sim.mesh.rest_mm[self._fiducials], np.zeros(len(self._fiducials))])
         obs = collections.OrderedDict()
-        obs["fiducials"] = ((x - rest) / 10.0).ravel()
+        # a fiducial on a piece that fell free is ~1 m away: clip, so entries stay O(1)
+        obs["fiducials"] = np.clip((x - rest) / 10.0, -OBS_CLIP, OBS_CLIP).ravel()
         obs["gripper"] = e.gripper_displacement_mm() / 10.0
         err = getattr(e, "last_step_error_mm", None)
-        obs["cut_error"] = np.zeros(2) if err is None or e.index == 0 else err / 10.0
+        obs["cut_error"] = (np.zeros(2) if err is None or e.index == 0 else
+                            np.clip(err / 10.0, -OBS_CLIP, OBS_CLIP))
         obs["lookahead"] = self._lookahead(e) / 10.0
         obs["progress"] = physics.cut_progress()
         return obs

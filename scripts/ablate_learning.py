@@ -1,0 +1,136 @@
+"""Why learned tension loses to holding still, and what fixes it: an ablation over training
+settings, each row on the same shapes, at SFP's pinch point, against SFP on the same trials.
+
+Per shape: the cutting order (NTB search) and SFP's pinch point (best of `--candidates`,
+nominal sheet), SFP cut over `--trials` varied trials. Per row and training seed: one policy
+trained there (whole contour), evaluated on the same trials with sampled actions and with the
+most likely action. Rows are named settings (ROWS below); one JSON line per (row, shape, seed)
+is appended to `--out` (resumable; policies are kept under `--runs`), then a summary per row:
+mean policy / SFP ratio, shapes where the policy beats SFP, final policy entropy.
+
+Usage: python scripts/ablate_learning.py --rows seed stay2 --contours A H anchors/pts_3 \\
+           [--seeds 0 1 2] [--trials 10] [--out docs/learning.jsonl]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from shapes import ANCHORS, JsonLines
+
+from mdrlt.config import Config
+from mdrlt.contours import load_contour
+from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.methods import choose_order, evaluate, select_pinch
+from mdrlt.policies import hold_still
+from mdrlt.sim.simulator import CuttingSim
+from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
+
+#: row name -> (TrainConfig changes, TensionTaskConfig changes, train on varied sheets)
+ROWS = {
+    "seed": ({}, {}, False),  # the seed's settings: 20 x 500 steps, KL 0.01, 1 mm moves
+    "kl0.05": (dict(step_size=0.05), {}, False),
+    "stay2": (dict(stay_bias=2.0), {}, False),
+    "stay4": (dict(stay_bias=4.0), {}, False),
+    "move0.25": ({}, dict(move_mm=0.25), False),
+    "stay2_move0.5": (dict(stay_bias=2.0), dict(move_mm=0.5), False),
+    "stay2_kl0.05": (dict(stay_bias=2.0, step_size=0.05), {}, False),
+    "stay2_varied": (dict(stay_bias=2.0), {}, True),
+}
+
+
+def shape_setup(path: str, cfg: Config, args):
+    c = load_contour(path)
+    sim = CuttingSim(cfg.nominal())
+    plan, _ = choose_order(c, cfg, sim)
+    pinch, _ = select_pinch(c, plan, hold_still, cfg, args.candidates, args.seed, sim)
+    plan = plan.with_pinch(pinch)
+    sfp = evaluate(c, plan, hold_still, cfg, args.trials, args.seed, sim)
+    return c, plan, [r.symmetric_difference_mm2 for r in sfp]
+
+
+def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -> dict:
+    train_kw, task_kw, varied = ROWS[row]
+    task = TensionTaskConfig(pinch_mm=plan.pinch_for(0), order=plan.order, reverse=plan.reverse,
+                             config=cfg if varied else cfg.nominal(), **task_kw)
+    tcfg = replace(TrainConfig(seed=seed), **train_kw)
+    if args.iterations:
+        tcfg = replace(tcfg, iterations=args.iterations)
+    out = args.runs / row / c.name / f"seed{seed}"
+    train_policy(c, task, tcfg, out, quiet=True)
+    policy = load_policy(out)
+    ev_task = replace(task, config=cfg)
+    scores = {}
+    for mode, det in (("sampled", False), ("most_likely", True)):
+        res = evaluate_policy(policy, c, ev_task, args.trials, args.seed, deterministic=det)
+        scores[mode] = [r.symmetric_difference_mm2 for r in res]
+    prog = read_progress(out)
+    return dict(shape=f"{row}/{c.name}/{seed}", row=row, contour=c.name, closed=c.closed,
+                seed=seed, sfp_mm2=round(float(np.mean(sfp)), 3),
+                sfp_std=round(float(np.std(sfp)), 3),
+                **{f"{m}_mm2": round(float(np.mean(v)), 3) for m, v in scores.items()},
+                **{f"{m}_std": round(float(np.std(v)), 3) for m, v in scores.items()},
+                entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
+                train_wall_s=round(sum(float(r["wall_s"]) for r in prog), 1))
+
+
+def summarize(rows: list[dict]) -> dict:
+    out = {}
+    for name in dict.fromkeys(r["row"] for r in rows):
+        rs = [r for r in rows if r["row"] == name]
+        s = {}
+        for mode in ("sampled", "most_likely"):
+            ratio = [r[f"{mode}_mm2"] / r["sfp_mm2"] for r in rs]
+            per_shape = {}
+            for r in rs:
+                per_shape.setdefault(r["contour"], []).append(r[f"{mode}_mm2"] / r["sfp_mm2"])
+            s[mode] = dict(mean_ratio_to_sfp=round(float(np.mean(ratio)), 3),
+                           policies_better=int(sum(x < 1 for x in ratio)), policies=len(ratio),
+                           shapes_better=int(sum(np.mean(v) < 1 for v in per_shape.values())),
+                           shapes=len(per_shape))
+        s["final_entropy"] = round(float(np.mean([r["entropy"][-1] for r in rs if r["entropy"]])), 3)
+        s["train_wall_s_median"] = float(np.median([r["train_wall_s"] for r in rs]))
+        out[name] = s
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rows", nargs="+", default=["seed", "stay2"], choices=list(ROWS))
+    ap.add_argument("--contours", nargs="+", default=["A", "H", "anchors/pts_3", "anchors/pts_17"],
+                    help="testbed names, files, or anchors/NAME")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--candidates", type=int, default=10)
+    ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=0, help="evaluation trials' seed")
+    ap.add_argument("--iterations", type=int, default=None, help="override (smoke tests)")
+    ap.add_argument("--out", type=Path, default=Path("runs/ablation/rows.jsonl"))
+    ap.add_argument("--runs", type=Path, default=Path("runs/ablation"))
+    args = ap.parse_args()
+    cfg = Config()
+    settings = dict(config=cfg.to_dict(), candidates=args.candidates, trials=args.trials,
+                    seed=args.seed, iterations=args.iterations)
+    store = JsonLines(args.out, settings)
+    rows = []
+    for path in args.contours:
+        path = str(ANCHORS / (path.split("/", 1)[1] + ".npz")) if path.startswith("anchors/") else path
+        setup = None
+        for row in args.rows:
+            for seed in args.seeds:
+                key = f"{row}/{Path(path).stem}/{seed}"
+                rec = store.done.get(key)
+                if rec is None:
+                    setup = setup or shape_setup(path, cfg, args)
+                    rec = run_row(row, seed, *setup, cfg, args)
+                    store.add(rec)
+                rows.append(rec)
+                print(json.dumps({k: v for k, v in rec.items() if k != "entropy"}), flush=True)
+    print(json.dumps(dict(settings=settings, summary=summarize(rows))))
+
+
+if __name__ == "__main__":
+    main()
