@@ -9,11 +9,14 @@ import math
 import os
 import signal
 import sys
+import typing
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
 
 from mdrlt.errors import MdrltError
+from mdrlt.registry import (BASELINE_CANDIDATES, DEFAULT_CANDIDATES, DEFAULT_PROFILE, HELP,
+                            LEARNED, METHODS, PROFILES)
 from mdrlt.rundir import check_out_dir, check_out_file, check_search_run
 
 MAX_TRIALS = 10_000
@@ -84,7 +87,6 @@ def _method_cost(contour, method: str, trials: int, candidates: int, profile: st
         cost["episodes"] += candidates
     elif method in LEARNED and profile:
         from mdrlt.contours import split_segments
-        from mdrlt.search.multipoint import PROFILES
         prof, n = PROFILES[profile], len(split_segments(contour))
         m = prof.m_two if n <= 2 else prof.m_more
         policies = prof.sdrlt_candidates if method == "sdrlt" else m * n
@@ -221,9 +223,6 @@ def cmd_cut(args) -> int:
     return 0
 
 
-LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
-
-
 def _render(contour, method, out_path, plan=None, args=None, seed=0, camera="top", fps=30.0,
             size="640x480") -> dict:
     """Render one trial of a method (a learned one from args.run) to an MP4 and a PNG."""
@@ -313,7 +312,7 @@ def cmd_search(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from mdrlt.config import Config
-    from mdrlt.experiments import BASELINE_CANDIDATES, reproduce, resolve_contours
+    from mdrlt.experiments import reproduce, resolve_contours
     contours = resolve_contours(args.contours)
     out = check_out_dir(args.out)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
@@ -356,7 +355,14 @@ def _overwrite(parser):
                         help="start over where --out holds a run of other settings")
 
 
+def _choices_help(names) -> str:
+    """'ntb: no gripper; sfp: ...' from the registry."""
+    return "; ".join(f"{m}: {HELP[m]}" for m in names)
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from mdrlt.config import SimConfig
+    tools = typing.get_args(typing.get_type_hints(SimConfig)["tools"])
     p = _Parser(prog="mdrlt", description=__doc__.splitlines()[0].rstrip("."))
     from mdrlt import __version__
     p.add_argument("--version", action="version", version=f"mdrlt {__version__}")
@@ -377,18 +383,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     cut = sub.add_parser("cut", help="cut a contour with a method over seeded trials")
     cut.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    cut.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp", *LEARNED],
-                     help="ntb: no gripper; sfp: fixed pinch, no tension; stp: analytic "
-                          "tension; sdrlt: the learned policy of a search run (--run)")
+    cut.add_argument("--method", default=METHODS[0], choices=METHODS,
+                     help=_choices_help(METHODS) + "; learned methods read a search run (--run)")
     cut.add_argument("--run", help="search run directory (for learned methods)")
-    cut.add_argument("--tools", default="kinematic", choices=["kinematic", "arm"],
+    cut.add_argument("--tools", default=SimConfig.tools, choices=tools,
                      help="kinematic: mocap tools (fast, default); arm: dVRK-like PSMs drive "
                           "the scissor and the gripper")
     cut.add_argument("--trials", type=int, default=10,
                      help=f"varied trials (default 10, at most {MAX_TRIALS})")
     cut.add_argument("--seed", type=int, default=0)
-    cut.add_argument("--candidates", type=int, default=10,
-                     help="pinch-point candidates sfp/stp choose from (default 10)")
+    cut.add_argument("--candidates", type=int, default=DEFAULT_CANDIDATES,
+                     help=f"pinch-point candidates sfp/stp choose from (default "
+                          f"{DEFAULT_CANDIDATES})")
     cut.add_argument("--video", metavar="OUT.mp4",
                      help="also render trial 0 to this MP4 (and its last frame as a PNG)")
     cut.add_argument("--json", action="store_true", help="print one JSON object, no progress")
@@ -396,14 +402,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     rn = sub.add_parser("render", help="an offscreen MP4 (and PNG) of one cutting episode")
     rn.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    rn.add_argument("--method", default="ntb", choices=["ntb", "sfp", "stp", *LEARNED])
+    rn.add_argument("--method", default=METHODS[0], choices=METHODS)
     rn.add_argument("--run", help="search run directory (for learned methods)")
     rn.add_argument("--out", required=True, help="the MP4 to write")
     rn.add_argument("--camera", default="top", choices=["top", "oblique", "both"])
     rn.add_argument("--fps", type=float, default=30.0)
     rn.add_argument("--size", default="640x480", help="WIDTHxHEIGHT per camera view")
     rn.add_argument("--seed", type=int, default=0)
-    rn.add_argument("--tools", default="kinematic", choices=["kinematic", "arm"])
+    rn.add_argument("--tools", default=SimConfig.tools, choices=tools)
     rn.add_argument("--json", action="store_true")
     rn.set_defaults(func=cmd_render)
 
@@ -427,10 +433,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     se = sub.add_parser("search", help="search pinch points and train their policies")
     se.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    se.add_argument("--variant", default="mdrlt2", choices=list(LEARNED),
-                    help="sdrlt: one pinch point; mdrlt1: one per segment; mdrlt2: plus "
-                         "fixed pins at the joints (default)")
-    se.add_argument("--profile", default="quick", choices=["quick", "paper"],
+    se.add_argument("--variant", default=LEARNED[-1], choices=LEARNED,
+                    help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
+    se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
                     help="quick: small, for trying and CI; paper: the seed's settings")
     se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     se.add_argument("--executor", default="local", choices=["local", "ray"])
@@ -441,14 +446,13 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_search)
 
-    from mdrlt.experiments import METHODS
     rp = sub.add_parser("reproduce", help="the seed's evaluation: Table 1, Fig. 8, Fig. 9")
     rp.add_argument("--contours", nargs="+", default=["testbed"],
                     help="`testbed`, a folder of .json/.npz files, or names/files")
-    rp.add_argument("--methods", nargs="+", default=list(METHODS), choices=list(METHODS))
+    rp.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     rp.add_argument("--trials", type=int, default=10)
     rp.add_argument("--seed", type=int, default=0)
-    rp.add_argument("--profile", default="quick", choices=["quick", "paper"])
+    rp.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES))
     rp.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     rp.add_argument("--executor", default="local", choices=["local", "ray"])
     rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")

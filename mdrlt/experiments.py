@@ -19,13 +19,10 @@ import numpy as np
 from mdrlt.config import Config
 from mdrlt.contours import Contour, get_testbed, load_contour
 from mdrlt.errors import MdrltError
-from mdrlt.methods import BASELINES, run_baseline
-from mdrlt.rundir import claim, contour_settings, finished, write_json as _write_json
-
-METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
-LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", mdrlt2="MDRLT-2")
-#: pinch-point candidates of SFP and STP per profile (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, paper=30)
+from mdrlt.methods import run_baseline
+from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
+                            PROFILES)
+from mdrlt.rundir import claim, contour_settings, finished, write_json
 
 
 def resolve_contours(specs: list[str]) -> list[Contour]:
@@ -64,13 +61,12 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
         run = cut_with_run(contour, search_dir, method, trials, seed, config)
     res = run.to_json()
     path.parent.mkdir(parents=True, exist_ok=True)
-    _write_json(path, res)
+    write_json(path, res)
     return res
 
 
 def profile_settings(profile: str) -> dict:
     """A profile's name and sizes, as run directories record them."""
-    from mdrlt.search.multipoint import PROFILES
     if profile not in PROFILES:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     return dict(name=profile, search=asdict(PROFILES[profile]),
@@ -84,7 +80,7 @@ def run_settings(contour: Contour, trials: int, seed: int, profile: str, config:
 
 
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
-              seed: int = 0, profile: str = "quick", workers=None, executor: str = "local",
+              seed: int = 0, profile: str = DEFAULT_PROFILE, workers=None, executor: str = "local",
               ray_address=None, config: Config | None = None, quiet: bool = False,
               overwrite: bool = False) -> dict:
     """Run everything (resuming) and write the tables and figures; returns the summary.
@@ -172,7 +168,7 @@ def write_outputs(summary: dict, out: Path):
         "Symmetric difference (mm², mean ± std over trials; best mean in bold)\n\n"
         + "\n".join(lines) + "\n\nEvery trial:\n\n" + trials + "\n")
     _figures(summary, out)
-    _write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
 
 
 def _figures(summary: dict, out: Path):

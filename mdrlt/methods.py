@@ -21,11 +21,9 @@ from mdrlt.episode import CutPlan, Episode, EpisodeResult
 from mdrlt.errors import MdrltError
 from mdrlt.fingerprint import code_fingerprint
 from mdrlt.policies import AnalyticTension, hold_still, sample_pinch_candidates
+from mdrlt.registry import BASELINES, DEFAULT_CANDIDATES, ranking_score
 from mdrlt.sim.simulator import CuttingSim
 
-BASELINES = ("ntb", "sfp", "stp")
-#: default number of pinch-point candidates SFP and STP choose from (Berkeley: 30)
-DEFAULT_CANDIDATES = 10
 
 
 def _nominal(config: Config) -> Config:
@@ -67,7 +65,7 @@ def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None
         for order, rev in orders:
             plan = CutPlan(tuple(order), bool(rev))
             r = Episode(contour, plan, _nominal(config), sim=sim).run()
-            tried.append((plan, r.symmetric_difference_mm2 + (1e9 if r.unstable else 0.0)))
+            tried.append((plan, ranking_score(r.symmetric_difference_mm2, r.unstable)))
             bar.update()
     if cache:
         try:
@@ -99,7 +97,7 @@ def select_pinch(contour: Contour, plan: CutPlan, controller, config: Config, n:
     with _bar(len(cands), f"{contour.name}: pinch points", quiet) as bar:
         for p in cands:
             r = Episode(contour, plan.with_pinch(p), _nominal(config), sim=sim).run(controller)
-            scored.append((p, r.symmetric_difference_mm2 + (1e9 if r.unstable else 0.0)))
+            scored.append((p, ranking_score(r.symmetric_difference_mm2, r.unstable)))
             bar.update()
     return min(scored, key=lambda t: t[1])[0], scored
 

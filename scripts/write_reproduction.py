@@ -9,7 +9,8 @@ import argparse
 import json
 from pathlib import Path
 
-LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", mdrlt2="MDRLT-2")
+from mdrlt.registry import LABELS
+
 #: the seed's published relative improvements over NTB (Berkeley result notebook for SFP, STP,
 #: SDRLT over its 14 shapes; the MDRLT paper for MDRLT-2), see ../shared/anchor-contours/README.md
 SEED = dict(sfp=0.316, stp=0.053, sdrlt=0.423, mdrlt2=0.55)

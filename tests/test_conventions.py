@@ -139,3 +139,23 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as e:
         main(["--version"])
     assert e.value.code == 0 and capsys.readouterr().out.strip() == f"mdrlt {mdrlt.__version__}"
+
+
+def test_one_registry_of_methods_and_profiles_feeds_the_cli_search_and_reproduction():
+    from mdrlt import experiments, methods, registry
+    from mdrlt.cli import build_parser
+    from mdrlt.search import multipoint
+    p = build_parser()
+    cut = p.parse_args(["cut", "A"])
+    search = p.parse_args(["search", "A", "--out", "x"])
+    repro = p.parse_args(["reproduce", "--out", "x"])
+    assert cut.method == registry.METHODS[0] and cut.candidates == registry.DEFAULT_CANDIDATES
+    assert search.variant in registry.LEARNED and search.profile == registry.DEFAULT_PROFILE
+    assert tuple(repro.methods) == registry.METHODS
+    assert multipoint.PROFILES is registry.PROFILES and multipoint.VARIANTS == registry.LEARNED
+    assert experiments.BASELINE_CANDIDATES is registry.BASELINE_CANDIDATES
+    assert methods.BASELINES == registry.BASELINES
+    for bad in (["cut", "A", "--method", "xyz"], ["search", "A", "--out", "x", "--profile", "z"]):
+        with pytest.raises(SystemExit):
+            p.parse_args(bad)
+    assert registry.ranking_score(5.0, True) > registry.ranking_score(1e6, False)

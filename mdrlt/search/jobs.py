@@ -13,8 +13,8 @@ from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.rundir import finished
-from mdrlt.train import TrainConfig, _write_json, load_policy, readable, train_policy
+from mdrlt.rundir import finished, write_json
+from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
 
 def nominal(config: Config) -> Config:
@@ -51,7 +51,7 @@ def run_candidate(job: CandidateJob) -> dict:
              if job.task.segment is not None else result.symmetric_difference_mm2)
     res = dict(index=job.index, segment=job.task.segment, pinch_mm=list(job.task.pinch_mm),
                score_mm2=float(score), unstable=bool(ep.sim.unstable), training=summary)
-    _write_json(done, res)
+    write_json(done, res)
     return {**res, "resumed": False}
 
 
@@ -124,7 +124,7 @@ def score_combination(job: ComboJob) -> dict:
     res = dict(pinch_points=[list(t.pinch_mm) for t in tasks],
                symmetric_difference_mm2=r.symmetric_difference_mm2, unstable=r.unstable)
     out.parent.mkdir(parents=True, exist_ok=True)
-    _write_json(out, res)
+    write_json(out, res)
     return res
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import itertools
 import json
 import subprocess
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -38,29 +38,11 @@ from mdrlt.search.executors import run_jobs
 from mdrlt.search.jobs import CandidateJob, ComboJob, evaluate_run, nominal, run_candidate, \
     score_combination
 from mdrlt.sim.simulator import CuttingSim
-from mdrlt.train import TrainConfig, _write_json
+from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score
+from mdrlt.rundir import write_json
+from mdrlt.train import TrainConfig
 
-VARIANTS = ("sdrlt", "mdrlt1", "mdrlt2")
-
-
-@dataclass(frozen=True)
-class SearchProfile:
-    """Search sizes. `paper`: the seed's settings."""
-
-    m_two: int  #: candidates drawn per segment for 2-segment contours (seed: 20)
-    m_more: int  #: ... for more segments (seed: 10)
-    sdrlt_candidates: int  #: SDRLT's candidates (Berkeley: 30)
-    iterations: int
-    batch: int
-    d_frac: float = 0.2  #: local-search radius as a fraction of the sheet side (seed: 100/500)
-    max_combinations: int = 100
-
-
-PROFILES = {
-    "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
-                           max_combinations=8),
-    "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
-}
+VARIANTS = LEARNED
 
 
 def versions() -> dict:
@@ -122,7 +104,7 @@ def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
                              reverse=manifest["reversed"], config=config)
 
 
-def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", seed: int = 0,
+def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_PROFILE, seed: int = 0,
                config: Config | None = None, workers: int | None = None,
                executor: str = "local", ray_address: str | None = None,
                quiet: bool = False) -> dict:
@@ -141,7 +123,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", 
         if old != json.loads(json.dumps(manifest)):
             raise MdrltError(f"{out}: holds a search with other settings; use another --out")
     else:
-        _write_json(path, {**manifest, "versions": versions()})
+        write_json(path, {**manifest, "versions": versions()})
 
     train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed)
     whole = variant == "sdrlt"
@@ -161,7 +143,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", 
         chosen, best_score = [best_job], best["score_mm2"]
         evaluated, bounded = len(per_stroke[0]), False
     else:
-        scores = [[r["score_mm2"] + (1e9 if r["unstable"] else 0.0) for _, r in s]
+        scores = [[ranking_score(r["score_mm2"], r["unstable"]) for _, r in s]
                   for s in per_stroke]
         kept = cands.bound_combinations(scores, prof.max_combinations)
         bounded = any(len(k) < len(s) for k, s in zip(kept, per_stroke))
@@ -174,7 +156,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", 
                                             str(out / "combinations" / f"{key}.json"))))
         combo_res = run_jobs(score_combination, [c for _, c in combo_jobs], executor, workers,
                              ray_address, f"{contour.name}: combinations", quiet)
-        i_best = select_best([r["symmetric_difference_mm2"] + (1e9 if r["unstable"] else 0.0)
+        i_best = select_best([ranking_score(r["symmetric_difference_mm2"], r["unstable"])
                               for r in combo_res])
         chosen = combo_jobs[i_best][0]
         best_score = combo_res[i_best]["symmetric_difference_mm2"]
@@ -189,7 +171,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = "quick", 
         combinations_bounded=bounded,
         best_symmetric_difference_mm2=round(float(best_score), 3),
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
-    _write_json(out / "selection.json", selection)
+    write_json(out / "selection.json", selection)
     return selection
 
 
@@ -232,5 +214,5 @@ def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
     return MethodRun(contour, method, seed, plan, evaluate_run(contour, tasks, dirs, trials, seed))
 
 
-__all__ = ["PROFILES", "VARIANTS", "cut_with_run", "load_run", "plan_search", "run_search",
+__all__ = ["PROFILES", "SearchProfile", "VARIANTS", "cut_with_run", "load_run", "plan_search", "run_search",
            "select_best"]

@@ -1,0 +1,46 @@
+"""One home for the methods and the search profiles: names, labels, what they do, their
+defaults, and how an unstable cut ranks. The CLI, the reproduction and the searches read them
+here (nothing heavy is imported)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+BASELINES = ("ntb", "sfp", "stp")
+LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")  #: the search variants
+METHODS = BASELINES + LEARNED
+LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", mdrlt2="MDRLT-2")
+HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tension",
+            sdrlt="one learned pinch point", mdrlt1="one learned pinch point per segment",
+            mdrlt2="mdrlt1 plus fixed pins at the joints")
+DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
+#: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
+UNSTABLE_PENALTY_MM2 = 1e9
+
+
+def ranking_score(score_mm2: float, unstable: bool) -> float:
+    """A score to choose by: an unstable cut ranks behind every stable one."""
+    return score_mm2 + (UNSTABLE_PENALTY_MM2 if unstable else 0.0)
+
+
+@dataclass(frozen=True)
+class SearchProfile:
+    """Search sizes. `paper`: the seed's settings."""
+
+    m_two: int  #: candidates drawn per segment for 2-segment contours (seed: 20)
+    m_more: int  #: ... for more segments (seed: 10)
+    sdrlt_candidates: int  #: SDRLT's candidates (Berkeley: 30)
+    iterations: int
+    batch: int
+    d_frac: float = 0.2  #: local-search radius as a fraction of the sheet side (seed: 100/500)
+    max_combinations: int = 100
+
+
+PROFILES = {
+    "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
+                           max_combinations=8),
+    "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
+}
+DEFAULT_PROFILE = "quick"
+#: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
+BASELINE_CANDIDATES = dict(quick=4, paper=30)
