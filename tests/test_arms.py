@@ -15,7 +15,9 @@ from mdrlt.sim.scene import compile_scene
 from mdrlt.sim.simulator import CuttingSim
 
 ARM = SimConfig(tools="arm")
-SMALL_ARM = replace(Config(sheet=SheetConfig(vertices=(13, 13))), sim=ARM)
+# a stiff sheet, so that where material lies now and where it rests agree to well under 1 mm
+SMALL_ARM = replace(Config(sheet=SheetConfig(vertices=(13, 13), material="isotropic", young_pa=1e5)),
+                    sim=ARM)
 PREFIXES = [p for p, _, _ in PLACEMENT.values()]
 
 

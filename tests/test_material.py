@@ -50,7 +50,7 @@ def test_changing_the_material_invalidates_cached_orders(tmp_path, monkeypatch):
 
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path))
     contour = get_testbed()["H"]
-    tiny = Config().with_sheet(vertices=(9, 9))
+    tiny = Config().with_sheet(vertices=(9, 9), material="isotropic")
     choose_order(contour, tiny)
     choose_order(contour, tiny)  # a hit: no new entry
     assert len(list(tmp_path.rglob("*.json"))) == 1

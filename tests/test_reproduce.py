@@ -66,6 +66,7 @@ def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch)
     folder.mkdir()
     for name in ("pts_3.npz", "pts_21.npz"):  # a closed and an open contour
         shutil.copy(anchors / name, folder / name)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
     monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     contours = experiments.resolve_contours([str(folder)])

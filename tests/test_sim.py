@@ -9,6 +9,7 @@ import pytest
 
 from mdrlt.config import Config, SheetConfig, SimConfig
 from mdrlt.contours.contour import resample_polyline
+from mdrlt.sim.material import apply_membrane
 from mdrlt.sim.scene import scene_xml
 from mdrlt.sim.simulator import CuttingSim
 
@@ -68,9 +69,10 @@ def test_cut_elements_vanish_from_rendering():
     assert np.all(sim.model.mat_rgba[sim.model.flex_matid[~cut], 3] > 0)
 
 
-def test_zeroed_stiffness_matches_recompiled_mesh():
+@pytest.mark.parametrize("material", ["woven", "isotropic"])
+def test_zeroed_stiffness_matches_recompiled_mesh(material):
     """The run-time cut (zeroed stiffness) equals removing the elements and recompiling."""
-    cfg = Config(sheet=SheetConfig(vertices=(9, 9)))
+    cfg = Config(sheet=SheetConfig(vertices=(9, 9), material=material))
     sim = CuttingSim(cfg)
     cut_path(sim, [[40.0, 100], [40.0, 0]])
     removed = np.flatnonzero(~sim.cut.intact)
@@ -80,6 +82,8 @@ def test_zeroed_stiffness_matches_recompiled_mesh():
     elem = np.array(list(spec.flexes[0].elem)).reshape(-1, 3)
     spec.flexes[0].elem = elem[np.setdiff1d(np.arange(len(elem)), removed)].ravel().tolist()
     ref = spec.compile()
+    if material != "isotropic":  # as compile_scene does: the membrane law of the elements left
+        apply_membrane(ref, cfg.sheet)
     ref.dof_damping[:] = sim.model.dof_damping
     ref_data = mujoco.MjData(ref)
 
