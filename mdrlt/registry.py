@@ -18,6 +18,12 @@ DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berk
 UNSTABLE_PENALTY_MM2 = 1e9
 
 
+#: learned policies cut with their most likely action (selection, trials, videos); sampled
+#: actions, training's exploration, are a random walk around it that costs accuracy
+#: (docs/learning.md: sampled vs most likely, same policies)
+MOST_LIKELY_ACTION = True
+
+
 def ranking_score(score_mm2: float, unstable: bool) -> float:
     """A score to choose by: an unstable cut ranks behind every stable one."""
     return score_mm2 + (UNSTABLE_PENALTY_MM2 if unstable else 0.0)
@@ -34,13 +40,21 @@ class SearchProfile:
     batch: int
     d_frac: float = 0.2  #: local-search radius as a fraction of the sheet side (seed: 100/500)
     max_combinations: int = 100
+    step_size: float = 0.01  #: TRPO's KL bound (seed: 0.01)
+    stay_bias: float = 0.0  #: initial logit of "stay" (0: uniform, the seed; `TrainConfig`)
+    move_mm: float = 1.0  #: gripper move per action (seed: 1 mm)
 
 
 PROFILES = {
+    # minutes on 2 cores: a few candidates, brief training from the hold-still prior
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
-                           max_combinations=8),
+                           max_combinations=8, stay_bias=2.0),
+    # the best measured settings (docs/learning.md) at the seed's 10,000 steps per policy
+    "default": SearchProfile(m_two=4, m_more=3, sdrlt_candidates=6, iterations=20, batch=500,
+                             max_combinations=24, stay_bias=2.0),
+    # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
-DEFAULT_PROFILE = "quick"
+DEFAULT_PROFILE = "default"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, default=10, paper=30)

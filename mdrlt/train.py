@@ -21,6 +21,7 @@ import numpy as np
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
+from mdrlt.registry import MOST_LIKELY_ACTION
 from mdrlt.rundir import claim, contour_settings, write_json as _write_json
 
 
@@ -231,13 +232,10 @@ def load_policy(path):
 
 
 def evaluate_policy(policy, contour: Contour, task: TensionTaskConfig, trials: int, seed: int,
-                    deterministic: bool = False) -> list:
+                    deterministic: bool = MOST_LIKELY_ACTION) -> list:
     """Cut the contour `trials` times with the policy; trial t replays the baselines' trial t
-    (same sheet variation and scissor noise). Returns `EpisodeResult`s.
-
-    By default actions are sampled from the policy, as in training (seeded per trial): after
-    the seed's 20 TRPO iterations the policy is still stochastic, and its arg-max can be a
-    constant push that TRPO never evaluated."""
+    (same sheet variation and scissor noise). Returns `EpisodeResult`s. Actions are the most
+    likely ones by default (`registry.MOST_LIKELY_ACTION`); sampled ones are seeded per trial."""
     import torch
 
     from mdrlt.envs.gym_env import PatternCuttingEnv

@@ -13,6 +13,7 @@ from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
+from mdrlt.registry import MOST_LIKELY_ACTION
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -67,9 +68,10 @@ class LearnedController:
     """An `Episode.run` controller with one (task, policy) per stroke: every
     `points_per_action` trajectory points of a stroke the stroke's policy observes and moves
     the gripper, exactly as in its environment; a stroke without a policy holds its pinch
-    point still. Actions are sampled (torch seeded by the episode's seed and trial)."""
+    point still. Actions are the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled
+    (torch seeded by the episode's seed and trial)."""
 
-    def __init__(self, tasks: list, policies: list, deterministic: bool = False):
+    def __init__(self, tasks: list, policies: list, deterministic: bool = MOST_LIKELY_ACTION):
         self.configs, self.policies, self.deterministic = tasks, policies, deterministic
         self._episode = None
 
@@ -96,7 +98,7 @@ class LearnedController:
 
 
 def run_policies(episode: Episode, tasks: list, policies: list, until: int | None = None,
-                 deterministic: bool = False) -> EpisodeResult | None:
+                 deterministic: bool = MOST_LIKELY_ACTION) -> EpisodeResult | None:
     """Cut with one (task, policy) per stroke, up to and including stroke `until` if given
     (then returns None)."""
     ctl = LearnedController(tasks, policies, deterministic)

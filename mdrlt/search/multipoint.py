@@ -99,6 +99,7 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
 
 def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
+                             move_mm=manifest["profile"].get("move_mm", 1.0),
                              fixed_pins_mm=tuple(tuple(p) for p in manifest["fixed_pins"]),
                              segment=segment, order=tuple(manifest["order"]),
                              reverse=manifest["reversed"], config=config)
@@ -125,7 +126,8 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     else:
         write_json(path, {**manifest, "versions": versions()})
 
-    train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed)
+    train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed,
+                        step_size=prof.step_size, stay_bias=prof.stay_bias)
     whole = variant == "sdrlt"
     # policies train on the nominal sheet (like the seed's deterministic simulator); the
     # trials that evaluate them vary it
