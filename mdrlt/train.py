@@ -39,6 +39,8 @@ class TrainConfig:
     #: the seed; b > 0 starts near holding still (p(stay) = e^b / (e^b + 4)), so that TRPO's
     #: small KL steps refine SFP instead of having to learn to stand still
     stay_bias: float = 0.0
+    #: continuous actions: initial log standard deviation of the Gaussian policy (SB3: 0)
+    log_std_init: float = 0.0
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
     vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
@@ -132,7 +134,9 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
                          batch_size=cfg.batch, gamma=cfg.gamma,
                          gae_lambda=cfg.gae_lambda, target_kl=cfg.step_size, seed=cfg.seed,
                          policy_kwargs=dict(net_arch=list(cfg.net_arch),
-                                            activation_fn=torch.nn.Tanh),
+                                            activation_fn=torch.nn.Tanh,
+                                            **({} if task.discrete else
+                                               dict(log_std_init=cfg.log_std_init))),
                          tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
             _bias_stay(model, task, cfg.stay_bias)
 

@@ -40,6 +40,10 @@ ROWS = {
     "stay2_move0.5": (dict(stay_bias=2.0), dict(move_mm=0.5), False),
     "stay2_kl0.05": (dict(stay_bias=2.0, step_size=0.05), {}, False),
     "stay2_varied": (dict(stay_bias=2.0), {}, True),
+    # continuous target offsets (+-8 mm) from a hold-still mean, std ~1.8 mm
+    "target8": (dict(log_std_init=-1.5), dict(discrete=False, offset_mm=8.0), False),
+    "target8_kl0.05": (dict(log_std_init=-1.5, step_size=0.05),
+                       dict(discrete=False, offset_mm=8.0), False),
 }
 
 

@@ -7,7 +7,8 @@ keywords: the fields of `TensionTaskConfig`, `environment_kwargs` and `random`.
 
 MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2):
 - actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
-  "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`; a move that would
+  "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`, or continuous
+  target offsets from the grasp point (`offset_mm`, approached at `move_mm` per action); a move that would
   take the gripper beyond `max_gripper_displacement_mm` from its grasp point is ignored.
 - observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
   rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
@@ -64,6 +65,10 @@ class TensionTaskConfig:
     discrete: bool = True
     stay: bool = True
     move_mm: float = 1.0
+    #: continuous actions only: > 0 makes an action the gripper's target offset from its grasp
+    #: point, (x, y) in [-1, 1] x offset_mm, approached by at most move_mm per action (a
+    #: policy whose mean is 0 holds still; exploration is noise around a held offset)
+    offset_mm: float = 0.0
     config: Config = field(default_factory=Config)
 
 
@@ -169,12 +174,16 @@ class TensionTask(base.Task):
 
     def before_step(self, action, physics: Physics):
         e = physics.episode
+        here = e.gripper_displacement_mm()[:2]
         if self.cfg.discrete:
-            move = _MOVES[int(action) + (0 if self.cfg.stay else 1)]
+            move = _MOVES[int(action) + (0 if self.cfg.stay else 1)] * self.cfg.move_mm
+        elif self.cfg.offset_mm > 0:
+            move = np.clip(np.asarray(action, float), -1, 1) * self.cfg.offset_mm - here
+            n = np.linalg.norm(move)
+            move *= min(1.0, self.cfg.move_mm / n) if n > 0 else 0.0
         else:
-            move = np.clip(np.asarray(action, float), -1, 1)
-        move = move * self.cfg.move_mm
-        d = e.gripper_displacement_mm()[:2] + move
+            move = np.clip(np.asarray(action, float), -1, 1) * self.cfg.move_mm
+        d = here + move
         if np.linalg.norm(d) <= e.config.cut.max_gripper_displacement_mm + 1e-9:
             e.move_gripper(d)
 
