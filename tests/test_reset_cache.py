@@ -104,3 +104,12 @@ def test_gymnasium_episodes_from_cached_resets_equal_settled_ones(cache, monkeyp
     assert (cache.misses, cache.hits) == (1, 2)  # the env's construction; both resets
     for (a, s), (b, t) in zip(ref, got):
         assert np.array_equal(a, b) and s == t
+
+
+def test_arm_driven_tools_settle_by_stepping(cache):
+    sim = CuttingSim(replace(SMALL, sim=SimConfig(tools="arm")))  # controller state in Python
+    key = settled.setup_key(1.0, 1.0, (), (60.0, 50.0))
+    sim.grasp((60.0, 50.0))
+    t0 = sim.time_s
+    assert not settled.settle(sim, key) and len(cache) == 0
+    assert sim.time_s == pytest.approx(t0 + SMALL.sim.settle_s)
