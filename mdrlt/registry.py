@@ -43,15 +43,20 @@ class SearchProfile:
     step_size: float = 0.01  #: TRPO's KL bound (seed: 0.01)
     stay_bias: float = 0.0  #: initial logit of "stay" (0: uniform, the seed; `TrainConfig`)
     move_mm: float = 1.0  #: gripper move per action (seed: 1 mm)
+    discrete: bool = True  #: 5-way moves (the seed), or continuous target offsets
+    offset_mm: float = 0.0  #: continuous: target offsets span +-offset_mm (`TensionTaskConfig`)
+    log_std_init: float = 0.0  #: continuous: initial log std of the Gaussian policy
 
 
 PROFILES = {
-    # minutes on 2 cores: a few candidates, brief training from the hold-still prior
+    # minutes on 2 cores: a few candidates, brief training from a hold-still mean
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
-                           max_combinations=8, stay_bias=2.0),
-    # the best measured settings (docs/learning.md) at the seed's 10,000 steps per policy
+                           max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
+    # the best measured settings (docs/learning.md) at the seed's 10,000 steps per policy:
+    # continuous target offsets (+-8 mm) from a hold-still mean
     "default": SearchProfile(m_two=4, m_more=3, sdrlt_candidates=6, iterations=20, batch=500,
-                             max_combinations=24, stay_bias=2.0),
+                             max_combinations=24, discrete=False, offset_mm=8.0,
+                             log_std_init=-1.5),
     # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }

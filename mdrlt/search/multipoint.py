@@ -98,8 +98,10 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
 
 
 def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
+    prof = manifest["profile"]
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
-                             move_mm=manifest["profile"].get("move_mm", 1.0),
+                             move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
+                             offset_mm=prof.get("offset_mm", 0.0),
                              fixed_pins_mm=tuple(tuple(p) for p in manifest["fixed_pins"]),
                              segment=segment, order=tuple(manifest["order"]),
                              reverse=manifest["reversed"], config=config)
@@ -127,7 +129,8 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
         write_json(path, {**manifest, "versions": versions()})
 
     train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed,
-                        step_size=prof.step_size, stay_bias=prof.stay_bias)
+                        step_size=prof.step_size, stay_bias=prof.stay_bias,
+                        log_std_init=prof.log_std_init)
     whole = variant == "sdrlt"
     # policies train on the nominal sheet (like the seed's deterministic simulator); the
     # trials that evaluate them vary it
