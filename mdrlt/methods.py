@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -18,63 +19,127 @@ from tqdm.auto import tqdm
 from mdrlt.config import Config
 from mdrlt.contours import Contour, candidate_orders, split_segments
 from mdrlt.episode import CutPlan, Episode, EpisodeResult
+from mdrlt import order_search
 from mdrlt.errors import MdrltError
 from mdrlt.fingerprint import code_fingerprint
+from mdrlt.order_search import DEFAULT_BEAM_WIDTH, beam_strokes, exhaustive_strokes
 from mdrlt.policies import AnalyticTension, hold_still, sample_pinch_candidates
 from mdrlt.registry import BASELINES, DEFAULT_CANDIDATES, ranking_score
 from mdrlt.sim.simulator import CuttingSim
-
 
 
 def _nominal(config: Config) -> Config:
     return config.nominal()
 
 
-def _bar(total: int, desc: str, quiet: bool):
-    return tqdm(total=total, desc=desc, disable=quiet, leave=False, unit="cut")
+def _bar(total: int, desc: str, quiet: bool, unit: str = "cut"):
+    return tqdm(total=total, desc=desc, disable=quiet, leave=False, unit=unit)
 
 
-def _order_cache(contour: Contour, config: Config) -> Path:
+EXHAUSTIVE_UP_TO = 4  #: segments up to which the order search is exhaustive (2·4! = 48 plans)
+ORDER_SEARCHES = ("auto", "exhaustive", "beam")
+
+
+def order_search_kind(n_segments: int, search: str | None = None,
+                      beam_width: int = DEFAULT_BEAM_WIDTH) -> str:
+    """"exhaustive" or "beam-<width>". `search`: "exhaustive", "beam", or "auto" (exhaustive
+    up to EXHAUSTIVE_UP_TO segments); None reads $MDRLT_ORDER_SEARCH (default "auto")."""
+    search = search or os.environ.get("MDRLT_ORDER_SEARCH") or "auto"
+    if search not in ORDER_SEARCHES:
+        raise MdrltError(f"unknown order search {search!r}; choose from {', '.join(ORDER_SEARCHES)}")
+    if search == "auto":
+        search = "exhaustive" if n_segments <= EXHAUSTIVE_UP_TO else "beam"
+    if search == "exhaustive":
+        return "exhaustive"
+    if beam_width < 1:
+        raise MdrltError(f"the beam width must be at least 1, got {beam_width}")
+    return f"beam-{beam_width}"
+
+
+def order_search_cost(contour: Contour, kind: str) -> dict:
+    """What an order search of this kind simulates, in strokes and in whole episodes' worth."""
+    n = len(split_segments(contour))
+    strokes = (exhaustive_strokes(n) if kind == "exhaustive"
+               else beam_strokes(n, int(kind.split("-")[1])))
+    return dict(kind=kind, segments=n, strokes=strokes, episodes=strokes / n,
+                exhaustive_episodes=exhaustive_strokes(n) // n)
+
+
+def _order_cache(contour: Contour, config: Config, kind: str | None = None) -> Path:
     """Where the order search's result for this contour and physics is kept
     ($MDRLT_CACHE, default ~/.cache/mdrlt), keyed on the whole configuration and the code's
-    fingerprint, so another material or another commit never reuses an order."""
-    key = json.dumps([np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
-                      asdict(config.sheet), asdict(config.sim), asdict(config.cut),
-                      code_fingerprint()])
+    fingerprint, so another material or another commit never reuses an order; an approximate
+    search's key also holds its kind and its code, so it is never taken for the exhaustive
+    one. `kind` defaults to what `order_search_kind` picks."""
+    kind = kind or order_search_kind(len(split_segments(contour)))
+    parts = [np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
+             asdict(config.sheet), asdict(config.sim), asdict(config.cut), code_fingerprint()]
+    if kind != "exhaustive":
+        parts += [kind, hashlib.sha256(Path(order_search.__file__).read_bytes()).hexdigest()]
+    key = json.dumps(parts)
     root = Path(os.environ.get("MDRLT_CACHE", Path.home() / ".cache" / "mdrlt"))
     return root / "orders" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
 
 
-def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None,
-                 quiet: bool = True, cache: bool = True) -> tuple[CutPlan, list[tuple[CutPlan, float]]]:
-    """Exhaustive search over segment orders and directions, each scored by a nominal NTB cut.
+def _read_orders(path: Path) -> list[tuple[CutPlan, float]] | None:
+    try:
+        return [(CutPlan(tuple(o), bool(r)), float(s)) for o, r, s in json.loads(path.read_text())]
+    except (OSError, ValueError, TypeError):
+        return None  # missing or damaged: recomputed
 
-    Returns the best plan and every (plan, score) tried; results are cached on disk.
+
+def _write_orders(path: Path, tried: list[tuple[CutPlan, float]]):
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps([[list(p.order), p.reverse, s] for p, s in tried]))
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only home still works, just without the cache
+
+
+def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None,
+                 quiet: bool = True, cache: bool = True, search: str | None = None,
+                 beam_width: int = DEFAULT_BEAM_WIDTH
+                 ) -> tuple[CutPlan, list[tuple[CutPlan, float]]]:
+    """The best segment order and direction, each plan scored by a nominal NTB cut: every plan
+    (exhaustive), or a beam search over partial orders (`mdrlt.order_search`); `search` and
+    `beam_width` as `order_search_kind` takes them.
+
+    Returns the best plan and every complete (plan, score) tried; results are cached on disk
+    (a cached exhaustive result also answers a beam search). Unless `quiet`, a line on stderr
+    says what the search will simulate before it starts.
     """
-    path = _order_cache(contour, config)
-    if cache and path.exists():
-        try:
-            tried = [(CutPlan(tuple(o), bool(r)), float(s)) for o, r, s in json.loads(path.read_text())]
+    kind = order_search_kind(len(split_segments(contour)), search, beam_width)
+    paths = [_order_cache(contour, config, kind)]
+    if kind != "exhaustive":
+        paths.append(_order_cache(contour, config, "exhaustive"))
+    for path in paths if cache else ():
+        tried = _read_orders(path) if path.exists() else None
+        if tried:
             return min(tried, key=lambda t: t[1])[0], tried
-        except (ValueError, TypeError):
-            pass  # a damaged cache entry is recomputed
     sim = sim or CuttingSim(_nominal(config))
-    orders = candidate_orders(len(split_segments(contour)))
-    tried = []
-    with _bar(len(orders), f"{contour.name}: cutting order", quiet) as bar:
-        for order, rev in orders:
-            plan = CutPlan(tuple(order), bool(rev))
-            r = Episode(contour, plan, _nominal(config), sim=sim).run()
-            tried.append((plan, ranking_score(r.symmetric_difference_mm2, r.unstable)))
-            bar.update()
+    cost = order_search_cost(contour, kind)
+    if not quiet:
+        print(f"{contour.name}: cutting order, {kind} search over {cost['segments']} segments: "
+              f"{cost['strokes']} strokes, about {cost['episodes']:.0f} episodes "
+              f"(exhaustive: {cost['exhaustive_episodes']})", file=sys.stderr, flush=True)
+    desc = f"{contour.name}: cutting order"
+    if kind == "exhaustive":
+        tried = []
+        orders = candidate_orders(cost["segments"])
+        with _bar(len(orders), desc, quiet) as bar:
+            for order, rev in orders:
+                plan = CutPlan(tuple(order), bool(rev))
+                r = Episode(contour, plan, _nominal(config), sim=sim).run()
+                tried.append((plan, ranking_score(r.symmetric_difference_mm2, r.unstable)))
+                bar.update()
+    else:
+        with _bar(cost["strokes"], desc, quiet, unit="stroke") as bar:
+            tried, _ = order_search.beam_search(contour, _nominal(config), sim, beam_width,
+                                                on_stroke=bar.update)
     if cache:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps([[list(p.order), p.reverse, s] for p, s in tried]))
-            os.replace(tmp, path)
-        except OSError:
-            pass  # a read-only home still works, just without the cache
+        _write_orders(paths[0], tried)
     return min(tried, key=lambda t: t[1])[0], tried
 
 
