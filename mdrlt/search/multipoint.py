@@ -98,7 +98,7 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
 
 
 def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
-    prof = manifest["profile"]
+    prof = manifest.get("profile", {})  # runs made before profiles carried the action model
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
                              move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
                              offset_mm=prof.get("offset_mm", 0.0),
