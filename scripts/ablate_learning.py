@@ -44,6 +44,8 @@ ROWS = {
     "target8": (dict(log_std_init=-1.5), dict(discrete=False, offset_mm=8.0), False),
     "target8_kl0.05": (dict(log_std_init=-1.5, step_size=0.05),
                        dict(discrete=False, offset_mm=8.0), False),
+    "target8_std0.08": (dict(log_std_init=-2.5), dict(discrete=False, offset_mm=8.0), False),
+    "target8_varied": (dict(log_std_init=-1.5), dict(discrete=False, offset_mm=8.0), True),
 }
 
 
@@ -102,6 +104,24 @@ def summarize(rows: list[dict]) -> dict:
     return out
 
 
+def markdown(rows: list[dict]) -> str:
+    """Per-row table: policy / SFP ratios (most likely and sampled), per shape and overall."""
+    shapes = list(dict.fromkeys(r["contour"] for r in rows))
+    head = "| row | " + " | ".join(shapes) + " | mean ratio (most likely) | policies better | mean ratio (sampled) | final entropy |"
+    lines = [head, "|" + " --- |" * (len(shapes) + 5)]
+    summ = summarize(rows)
+    for name, s in summ.items():
+        cells = []
+        for c in shapes:
+            rs = [r for r in rows if r["row"] == name and r["contour"] == c]
+            cells.append(" / ".join(f"{r['most_likely_mm2'] / r['sfp_mm2']:.2f}" for r in rs) or "–")
+        ml, sm = s["most_likely"], s["sampled"]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {ml['mean_ratio_to_sfp']} | "
+                     f"{ml['policies_better']}/{ml['policies']} | {sm['mean_ratio_to_sfp']} | "
+                     f"{s['final_entropy']} |")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", nargs="+", default=["seed", "stay2"], choices=list(ROWS))
@@ -112,9 +132,16 @@ def main():
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0, help="evaluation trials' seed")
     ap.add_argument("--iterations", type=int, default=None, help="override (smoke tests)")
+    ap.add_argument("--markdown", nargs="+", type=Path, default=None,
+                    help="only print the markdown table of these JSON-lines files")
     ap.add_argument("--out", type=Path, default=Path("runs/ablation/rows.jsonl"))
     ap.add_argument("--runs", type=Path, default=Path("runs/ablation"))
     args = ap.parse_args()
+    if args.markdown:
+        rows = [json.loads(line)["row"] for p in args.markdown for line in p.read_text().splitlines()]
+        print(markdown([r for r in rows if r["row"] in args.rows] if args.rows != ap.get_default("rows")
+                       else rows))
+        return
     cfg = Config()
     settings = dict(config=cfg.to_dict(), candidates=args.candidates, trials=args.trials,
                     seed=args.seed, iterations=args.iterations)
