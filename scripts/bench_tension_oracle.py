@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-from shapes import JsonLines, add_physics_args, contour_paths, physics_config
+from shapes import JsonLines, add_physics_args, contour_paths, physics_config, run_rows
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
@@ -88,12 +88,7 @@ def main():
     settings = dict(config=cfg.to_dict(), **{k: v for k, v in vars(args).items()
                                              if k not in ("contours", "out")})
     store = JsonLines(args.out, settings)
-    rows = []
-    for path in contour_paths(args.contours):
-        row = store.done.get(Path(path).stem) or shape_row(path, cfg, args)
-        store.add(row)
-        rows.append(row)
-        print(json.dumps(row), flush=True)
+    rows = run_rows(contour_paths(args.contours), store, lambda p: shape_row(p, cfg, args))
     print(json.dumps(dict(settings=settings, summary=summarize(rows))))
 
 

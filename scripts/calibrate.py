@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 from scipy.stats import spearmanr
-from shapes import ANCHORS, JsonLines, add_physics_args, berkeley_gains, contour_paths, physics_config
+from shapes import (ANCHORS, JsonLines, add_physics_args, berkeley_gains, contour_paths,
+                    physics_config, run_rows)
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
@@ -71,15 +72,10 @@ def main():
     ap.add_argument("--out", type=Path, default=None, help="JSON lines; reruns skip done shapes")
     args = ap.parse_args()
     cfg = physics_config(args)
-    settings = dict(sheet=cfg.to_dict()["sheet"], cut=cfg.to_dict()["cut"], candidates=args.candidates, trials=args.trials,
-                    seed=args.seed)
+    settings = dict(sheet=cfg.to_dict()["sheet"], cut=cfg.to_dict()["cut"],
+                    candidates=args.candidates, trials=args.trials, seed=args.seed)
     store = JsonLines(args.out, settings)
-    rows = []
-    for path in contour_paths(args.contours):
-        row = store.done.get(Path(path).stem) or shape_row(path, cfg, args)
-        store.add(row)
-        rows.append(row)
-        print(json.dumps(row), flush=True)
+    rows = run_rows(contour_paths(args.contours), store, lambda p: shape_row(p, cfg, args))
     print(json.dumps(dict(settings=settings, summary=summarize(rows, berkeley_gains(ANCHORS)))))
 
 

@@ -73,3 +73,14 @@ def physics_config(args):
     cfg = Config().with_sheet(material=args.material, young_pa=args.young,
                               shear_to_warp=args.shear_to_warp, weft_to_warp=args.weft_to_warp)
     return replace(cfg, cut=replace(cfg.cut, reach_mm=args.reach_mm, capture_mm=args.capture_mm))
+
+
+def run_rows(paths: list[str], store: JsonLines, compute) -> list[dict]:
+    """`compute(path)` for each contour not yet in `store`; every row printed as JSON."""
+    rows = []
+    for path in paths:
+        row = store.done.get(Path(path).stem) or compute(path)
+        store.add(row)
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows

@@ -17,10 +17,8 @@ import numpy as np
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.episode import CutPlan, Episode
+from mdrlt.registry import ranking_score
 from mdrlt.sim.simulator import CuttingSim
-
-#: score of an unstable episode in a search (it never wins)
-UNSTABLE_MM2 = 1e9
 
 
 @dataclass(frozen=True)
@@ -51,7 +49,7 @@ def offset_grid(radius_mm: float = 8.0, n: int = 5) -> list[tuple[float, float]]
 
 def score(contour: Contour, plan: CutPlan, controller, config: Config, sim: CuttingSim) -> float:
     r = Episode(contour, plan, config, sim=sim).run(controller)
-    return r.symmetric_difference_mm2 + (UNSTABLE_MM2 if r.unstable else 0.0)
+    return ranking_score(r.symmetric_difference_mm2, r.unstable)
 
 
 def best_constant_offset(contour: Contour, plan: CutPlan, config: Config, grid, sim: CuttingSim,
