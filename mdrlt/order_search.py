@@ -91,9 +91,19 @@ def restore(ep: Episode, snap: Snapshot):
     ep.cut_log = list(snap.cut_log)
 
 
-def beam_strokes(n_segments: int, width: int) -> int:
-    """Strokes a beam search of this width simulates (both directions)."""
-    return 2 * sum(min(width, perm(n_segments, k)) * (n_segments - k) for k in range(n_segments))
+def beam_strokes(n_segments: int, width: int, rollout: bool = True) -> int:
+    """Strokes `beam_search` simulates (both directions): per level k, each of its nodes cuts
+    n - k children, and with rollouts completes those whose plan is not known yet."""
+    n, total = n_segments, 0
+    for k in range(_levels(n, rollout)):
+        rollouts = (n - k - (k > 0)) * (n - k - 1) if rollout else 0
+        total += min(width, perm(n, k)) * (n - k + rollouts)
+    return 2 * total
+
+
+def _levels(n_segments: int, rollout: bool) -> int:
+    """Levels the beam expands: rollouts complete the last child, so they stop one early."""
+    return max(n_segments - 1, 1) if rollout else n_segments
 
 
 def exhaustive_strokes(n_segments: int) -> int:
@@ -107,15 +117,34 @@ class SearchStats:
 
 
 def beam_search(contour: Contour, config, sim, width: int = DEFAULT_BEAM_WIDTH,
-                on_stroke=None) -> tuple[list[tuple[CutPlan, float]], SearchStats]:
-    """Every complete plan the beam reached, with its ranking score, and what was simulated.
+                rollout: bool = True, on_stroke=None
+                ) -> tuple[list[tuple[CutPlan, float]], SearchStats]:
+    """Every complete plan simulated, with its ranking score, and what was simulated.
 
-    `config` must be nominal; `on_stroke()` is called after each simulated stroke."""
+    A child prefix is ranked by a rollout (`rollout=True`: the rest cut in contour order from
+    its snapshot, a whole episode, itself a candidate plan) or by its partial score (the rest
+    taken as ideal). `config` must be nominal; `on_stroke()` is called after each stroke."""
     n = len(split_segments(contour))
-    tried, stats = [], SearchStats()
+    scores: dict[CutPlan, float] = {}
+    stats = SearchStats()
+
+    def cut(ep: Episode, until: int | None):
+        before = len(ep.cut_log)
+        while not ep.done and (until is None or ep.stroke < until):
+            ep.run(until_stroke=ep.stroke + 1)
+            stats.strokes += 1
+            if on_stroke:
+                on_stroke()
+        stats.points += len(ep.cut_log) - before
+        return ep.result() if ep.done else None
+
+    def done(ep: Episode, result) -> float:
+        scores[ep.plan] = ranking_score(result.symmetric_difference_mm2, result.unstable)
+        return scores[ep.plan]
+
     for reverse in (False, True):
         beam: list[tuple[tuple[int, ...], Snapshot | None]] = [((), None)]
-        for level in range(n):
+        for level in range(_levels(n, rollout)):
             children = []
             for prefix, snap in beam:
                 for seg in (s for s in range(n) if s not in prefix):
@@ -124,19 +153,19 @@ def beam_search(contour: Contour, config, sim, width: int = DEFAULT_BEAM_WIDTH,
                     ep = Episode(contour, plan, config, sim=sim)
                     if snap is not None:
                         restore(ep, snap)
-                    before = len(ep.cut_log)
-                    result = ep.run(until_stroke=level + 1)
-                    stats.strokes += 1
-                    stats.points += len(ep.cut_log) - before
-                    if on_stroke:
-                        on_stroke()
+                    result = cut(ep, level + 1)
                     if result is not None:
-                        tried.append((plan, ranking_score(result.symmetric_difference_mm2,
-                                                          result.unstable)))
-                    else:
+                        done(ep, result)
+                        continue
+                    child = snapshot(ep)
+                    if not rollout:
                         score = ranking_score(ep.partial_symmetric_difference_mm2(level + 1),
                                               ep.sim.unstable)
-                        children.append((score, head, snapshot(ep)))
+                    else:
+                        score = scores.get(plan)
+                        if score is None:
+                            score = done(ep, cut(ep, None))
+                    children.append((score, head, child))
             children.sort(key=lambda c: c[0])
             beam = [(head, snap) for _, head, snap in children[:width]]
-    return tried, stats
+    return list(scores.items()), stats
