@@ -57,7 +57,8 @@ def order_search_kind(n_segments: int, search: str | None = None,
 
 
 def order_search_cost(contour: Contour, kind: str) -> dict:
-    """What an order search of this kind simulates, in strokes and in whole episodes' worth."""
+    """What an order search of this kind simulates at most, in strokes and in whole episodes'
+    worth."""
     n = len(split_segments(contour))
     strokes = (exhaustive_strokes(n) if kind == "exhaustive"
                else beam_strokes(n, int(kind.split("-")[1])))
@@ -122,7 +123,7 @@ def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None
     cost = order_search_cost(contour, kind)
     if not quiet:
         print(f"{contour.name}: cutting order, {kind} search over {cost['segments']} segments: "
-              f"{cost['strokes']} strokes, about {cost['episodes']:.0f} episodes "
+              f"at most {cost['strokes']} strokes, {cost['episodes']:.0f} episodes' worth "
               f"(exhaustive: {cost['exhaustive_episodes']})", file=sys.stderr, flush=True)
     desc = f"{contour.name}: cutting order"
     if kind == "exhaustive":

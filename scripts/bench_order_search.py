@@ -7,7 +7,8 @@ beam finds the exhaustive optimum, its score ratio, simulated trajectory points 
 time and score on the default sheet, and beam vs exhaustive on a --six-vertices sheet where the
 exhaustive search (1440 episodes) is affordable; --exhaustive-six also runs it on the default
 sheet (about 15-30 minutes per contour on 2 loaded cores).
-Usage: python scripts/bench_order_search.py [--widths 2 4] [--contours B I ...] [--exhaustive-six]
+Usage: python scripts/bench_order_search.py [--widths 4 8] [--polish 3] [--contours B I ...]
+       [--six-vertices 9] [--exhaustive-six]
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from mdrlt.contours import Contour, get_testbed, load_contour, plan_path, split_
 from mdrlt.contours.contour import resample_polyline
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.methods import choose_order
-from mdrlt.order_search import beam_search
+from mdrlt.order_search import DEFAULT_BEAM_WIDTH, DEFAULT_POLISH, beam_search
 from mdrlt.sim.simulator import CuttingSim
 
 ANCHORS = Path(__file__).resolve().parents[2] / "shared" / "anchor-contours"
@@ -71,12 +72,12 @@ def exhaustive(contour, config, sim) -> dict:
                 wall_s=round(wall, 2), scores=dict(tried))
 
 
-def beam(contour, config, sim, width) -> dict:
+def beam(contour, config, sim, width, polish) -> dict:
     t = time.perf_counter()
-    tried, stats = beam_search(contour, config.nominal(), sim, width)
+    tried, stats = beam_search(contour, config.nominal(), sim, width, polish=polish)
     wall = time.perf_counter() - t
     best, score = min(tried, key=lambda x: x[1])
-    return dict(width=width, plan=[list(best.order), best.reverse], score=score,
+    return dict(width=width, polish=polish, plan=[list(best.order), best.reverse], score=score,
                 complete_plans=len(tried), strokes=stats.strokes, points=stats.points,
                 wall_s=round(wall, 2), best=best)
 
@@ -99,12 +100,12 @@ def warm_sim(config: Config, contour: Contour) -> CuttingSim:
     return sim
 
 
-def run_pair(contour, config, widths, with_exhaustive=True) -> dict:
+def run_pair(contour, config, widths, polish, with_exhaustive=True) -> dict:
     sim = warm_sim(config, contour)
     row = dict(contour=contour.name, closed=contour.closed, segments=len(split_segments(contour)),
                vertices=list(config.sheet.vertices))
     ex = exhaustive(contour, config, sim) if with_exhaustive else None
-    beams = [beam(contour, config, sim, w) for w in widths]
+    beams = [beam(contour, config, sim, w, polish) for w in widths]
     if ex:
         row["exhaustive"] = {k: v for k, v in ex.items() if k != "scores"}
         row["beam"] = [compare(b, ex) for b in beams]
@@ -133,10 +134,11 @@ def summary(rows, widths) -> dict:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--widths", type=int, nargs="+", default=[2, 4])
+    ap.add_argument("--widths", type=int, nargs="+", default=[DEFAULT_BEAM_WIDTH])
+    ap.add_argument("--polish", type=int, default=DEFAULT_POLISH, help="hill-climbing passes")
     ap.add_argument("--contours", nargs="*", help="names (default: every 3-4 segment one)")
     ap.add_argument("--vertices", type=int, default=25, help="the main sheet's grid")
-    ap.add_argument("--six-vertices", type=int, default=13,
+    ap.add_argument("--six-vertices", type=int, default=9,
                     help="sheet grid for the 6-segment exhaustive comparison")
     ap.add_argument("--exhaustive-six", action="store_true",
                     help="also search 6-segment contours exhaustively on the default sheet")
@@ -145,13 +147,13 @@ def main():
     os.environ["MDRLT_CACHE"] = tempfile.mkdtemp()  # nothing cached is timed
     config = Config().with_sheet(vertices=(args.vertices, args.vertices))
     t0 = time.perf_counter()
-    rows = [] if args.no_both else [run_pair(c, config, args.widths)
+    rows = [] if args.no_both else [run_pair(c, config, args.widths, args.polish)
                                      for c in both_contours(args.contours)]
     small = config.with_sheet(vertices=(args.six_vertices, args.six_vertices))
     six = []
     for c in (zigzag(6), flower()):
-        six.append(run_pair(c, config, args.widths, with_exhaustive=args.exhaustive_six))
-        six.append(run_pair(c, small, args.widths))
+        six.append(run_pair(c, config, args.widths, args.polish, args.exhaustive_six))
+        six.append(run_pair(c, small, args.widths, args.polish))
     print(json.dumps(dict(widths=args.widths, both=rows, summary=summary(rows, args.widths),
                           six=six, six_summary=summary(six, args.widths),
                           total_wall_s=round(time.perf_counter() - t0, 1))))

@@ -61,17 +61,21 @@ def test_the_beam_search_returns_the_exhaustive_optimum_on_small_contours(name):
 def test_the_beam_search_simulates_what_it_estimates_and_less_than_exhaustive():
     c = get_testbed()["B"]  # 4 segments
     n = len(split_segments(c))
+    sim, tried = CuttingSim(SMALL), {}
     for rollout in (True, False):
-        tried, stats = beam_search(c, SMALL, CuttingSim(SMALL), width=1, rollout=rollout)
-        assert stats.strokes == beam_strokes(n, 1, rollout) < exhaustive_strokes(n)
-        assert 0 < len(tried) < 2 * 24 and stats.points > 0
+        tried[rollout], stats = beam_search(c, SMALL, sim, width=1, rollout=rollout, polish=0)
+        assert stats.strokes == beam_strokes(n, 1, rollout, polish=0) < exhaustive_strokes(n)
+        assert 0 < len(tried[rollout]) < 2 * 24 and stats.points > 0
+    polished, stats = beam_search(c, SMALL, sim, width=1, polish=2)
+    assert stats.strokes <= beam_strokes(n, 1, polish=2) < exhaustive_strokes(n)
+    assert set(polished) > set(tried[True])  # the same beam, then its best plan's neighbours
     cost = order_search_cost(c, "beam-1")
     assert cost["strokes"] == beam_strokes(n, 1) and cost["exhaustive_episodes"] == 48
 
 
 def test_auto_is_exhaustive_up_to_four_segments_and_can_be_forced():
     assert order_search_kind(4) == "exhaustive"
-    assert order_search_kind(5) == order_search_kind(2, "beam") == "beam-4"
+    assert order_search_kind(5) == order_search_kind(2, "beam") == "beam-8"
     assert order_search_kind(7, "exhaustive") == "exhaustive"
     assert order_search_kind(6, "beam", beam_width=8) == "beam-8"
     with pytest.raises(MdrltError, match="unknown order search"):
@@ -102,7 +106,7 @@ def test_a_search_says_what_it_will_simulate_unless_quiet(capsys):
     c = get_testbed()["I"]
     choose_order(c, SMALL, search="beam", quiet=False, cache=False)
     err = capsys.readouterr().err
-    assert f"beam-4 search over 3 segments: {beam_strokes(3, 4)} strokes" in err
+    assert f"beam-8 search over 3 segments: at most {beam_strokes(3, 8)} strokes" in err
     assert "(exhaustive: 12)" in err
     choose_order(c, SMALL, search="beam", quiet=True, cache=False)
     assert capsys.readouterr().err == ""
