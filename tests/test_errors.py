@@ -172,7 +172,7 @@ def test_search_refuses_other_settings(tmp_path, capsys):
                                  profile=profile_settings("quick"),
                                  config=Config().to_dict())})
     before = snapshot(out)
-    code, err = run(["search", "H", "--seed", "1", "--out", str(out)], capsys)
+    code, err = run(["search", "H", "--profile", "quick", "--seed", "1", "--out", str(out)], capsys)
     assert_one_line(code, err, "seed (0 there, 1 now)")
     assert snapshot(out) == before
 
