@@ -4,9 +4,9 @@
 exhaustively and by the beam search (every width in --widths) on the default sheet: whether the
 beam finds the exhaustive optimum, its score ratio, simulated trajectory points and wall times.
 `six`: 6-segment synthetic contours (an open zig-zag, a closed five-petal flower): the beam's
-time and score on the default sheet, and beam vs exhaustive on a --six-vertices sheet where the
-exhaustive search (1440 episodes) is affordable; --exhaustive-six also runs it on the default
-sheet (about 15-30 minutes per contour on 2 loaded cores).
+time and score on the default sheet; --six-vertices N adds beam vs exhaustive (1440 episodes) on
+an N x N sheet (N = 9: about 2 minutes per contour), --exhaustive-six on the default sheet
+(about 15-30 minutes per contour on 2 loaded cores). The default run takes about 10 minutes.
 Usage: python scripts/bench_order_search.py [--widths 4 8] [--polish 3] [--contours B I ...]
        [--six-vertices 9] [--exhaustive-six]
 """
@@ -138,8 +138,8 @@ def main():
     ap.add_argument("--polish", type=int, default=DEFAULT_POLISH, help="hill-climbing passes")
     ap.add_argument("--contours", nargs="*", help="names (default: every 3-4 segment one)")
     ap.add_argument("--vertices", type=int, default=25, help="the main sheet's grid")
-    ap.add_argument("--six-vertices", type=int, default=9,
-                    help="sheet grid for the 6-segment exhaustive comparison")
+    ap.add_argument("--six-vertices", type=int,
+                    help="also compare on 6 segments exhaustively on this N x N sheet")
     ap.add_argument("--exhaustive-six", action="store_true",
                     help="also search 6-segment contours exhaustively on the default sheet")
     ap.add_argument("--no-both", action="store_true", help="only the 6-segment part")
@@ -149,13 +149,16 @@ def main():
     t0 = time.perf_counter()
     rows = [] if args.no_both else [run_pair(c, config, args.widths, args.polish)
                                      for c in both_contours(args.contours)]
-    small = config.with_sheet(vertices=(args.six_vertices, args.six_vertices))
     six = []
     for c in (zigzag(6), flower()):
         six.append(run_pair(c, config, args.widths, args.polish, args.exhaustive_six))
-        six.append(run_pair(c, small, args.widths, args.polish))
+        if args.six_vertices:
+            small = config.with_sheet(vertices=(args.six_vertices, args.six_vertices))
+            six.append(run_pair(c, small, args.widths, args.polish))
     print(json.dumps(dict(widths=args.widths, both=rows, summary=summary(rows, args.widths),
                           six=six, six_summary=summary(six, args.widths),
+                          six_beam_wall_s={f"{r['contour']}@{r['vertices'][0]}": [
+                              b["wall_s"] for b in r["beam"]] for r in six},
                           total_wall_s=round(time.perf_counter() - t0, 1))))
 
 
