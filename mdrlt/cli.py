@@ -73,11 +73,13 @@ def _say_cost(args, what: str, cost: Counter):
 
 
 def _order_episodes(contour, config) -> int:
-    """Episodes of the cutting-order search (none once cached)."""
-    from mdrlt.contours import candidate_orders, split_segments
-    from mdrlt.methods import _order_cache
-    return 0 if _order_cache(contour, config).exists() else \
-        len(candidate_orders(len(split_segments(contour))))
+    """Episodes' worth of the cutting-order search (exhaustive or beam; none once cached)."""
+    from mdrlt.contours import split_segments
+    from mdrlt.methods import _order_cache, order_search_cost, order_search_kind
+    kind = order_search_kind(len(split_segments(contour)))
+    if _order_cache(contour, config).exists():
+        return 0
+    return int(round(order_search_cost(contour, kind)["episodes"]))
 
 
 def _method_cost(contour, method: str, trials: int, candidates: int, profile: str) -> Counter:
