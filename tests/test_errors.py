@@ -195,7 +195,10 @@ def test_ctrl_c_of_train_exits_130_with_one_line(tmp_path):
     out = tmp_path / "t"
     p = subprocess.Popen([sys.executable, "-m", "mdrlt.cli", *TRAIN[:-3], "--iterations", "200",
                           "--workers", "2", "--batch", "40", "--out", str(out)],
-                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         # a runner started in the background ignores SIGINT, and its
+                         # children inherit that: give the CLI the default Ctrl-C
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     t0 = time.time()
     while not (out / "checkpoints" / "iter_0001.zip").exists() and time.time() - t0 < 120:
         time.sleep(0.1)
