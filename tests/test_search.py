@@ -137,6 +137,41 @@ def test_killed_search_resumes_without_retraining(tmp_path, reference):
         assert sel[k] == reference[k]
 
 
+CLUSTER = """
+import json, sys
+sys.path.insert(0, {root!r})
+from ray.cluster_utils import Cluster
+cluster = Cluster(initialize_head=True, head_node_args=dict(num_cpus=1))
+cluster.add_node(num_cpus=1)
+cluster.wait_for_nodes()
+import ray
+ray.init(address=cluster.address, include_dashboard=False, log_to_driver=False)
+nodes = sum(n["Alive"] for n in ray.nodes())
+from tests.test_search import SMALL, TINY
+from mdrlt.contours import load_contour
+from mdrlt.search import multipoint
+multipoint.PROFILES["tiny"] = TINY
+sel = multipoint.run_search(load_contour("H"), "mdrlt2", {out!r}, "tiny", seed=3, config=SMALL,
+                            executor="ray", ray_address=cluster.address, quiet=True)
+ray.shutdown()
+cluster.shutdown()
+print(json.dumps(dict(sel, nodes=nodes)))
+"""
+
+
+def test_ray_two_node_cluster_selects_the_same_as_the_process_pool(tmp_path, reference):
+    """A search spread over Ray's own 2-node test cluster (`ray.cluster_utils.Cluster`)."""
+    pytest.importorskip("ray")
+    env = dict(os.environ, MDRLT_CACHE=str(tmp_path / "cache"))
+    p = subprocess.Popen([sys.executable, "-c", CLUSTER.format(root=os.getcwd(),
+                                                               out=str(tmp_path / "run"))],
+                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=env)
+    sel = finish(p)
+    assert sel["nodes"] == 2
+    for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
+        assert sel[k] == reference[k]
+
+
 def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
     pytest.importorskip("ray")
     sel = finish(search(tmp_path / "run", workers=2, executor="ray"))
