@@ -47,7 +47,7 @@ def sample_pinch_candidates(contour: Contour, mesh: SheetMesh, n: int,
     contour (default: two mesh spacings, like Berkeley's 5 x 5 dilation)."""
     rest = mesh.rest_mm
     if clearance_mm is None:
-        clearance_mm = 2.0 * float(np.linalg.norm(rest[1] - rest[0]))
+        clearance_mm = 2.0 * mesh.spacing_mm
     d = shapely.distance(contour.line, shapely.points(rest))
     ok = np.flatnonzero((mesh.vert_body > 0) & (d >= clearance_mm))
     pick = rng.choice(ok, size=min(n, len(ok)), replace=False)

@@ -29,7 +29,7 @@ def drop_neighbours(drawn: list[int], neighbours: set[tuple[int, int]]) -> list[
 def eligible(contour: Contour, mesh: SheetMesh, exclude=()) -> np.ndarray:
     """Free vertices a pinch can hold: not pinned, not excluded, and more than one mesh spacing
     from the contour (the kerf would cut a vertex on it loose)."""
-    spacing = float(np.linalg.norm(mesh.rest_mm[1] - mesh.rest_mm[0]))
+    spacing = mesh.spacing_mm
     d = shapely.distance(contour.line, shapely.points(mesh.rest_mm))
     ok = (mesh.vert_body > 0) & (d > spacing)
     ok[list(exclude)] = False
@@ -53,7 +53,7 @@ def fixed_pins(contour: Contour, joints: np.ndarray, mesh: SheetMesh,
     """MDRLT-2's fixed pins, one per joint area: the eligible vertex nearest to the point
     `offset_mm` (default two mesh spacings) from the joint along the contour's inward normal
     (into the region the contour cuts out: a closed contour's inside, an open one's left)."""
-    spacing = float(np.linalg.norm(mesh.rest_mm[1] - mesh.rest_mm[0]))
+    spacing = mesh.spacing_mm
     offset = 2.0 * spacing if offset_mm is None else offset_mm
     region = contour.ideal_region()
     ok = np.flatnonzero(eligible(contour, mesh))

@@ -67,6 +67,12 @@ class SheetMesh:
     def n_elem(self) -> int:
         return len(self.elem)
 
+    @property
+    def spacing_mm(self) -> float:
+        """The smaller grid step (mm): `SheetConfig.spacing_mm` of the sheet this mesh is."""
+        extent = self.rest_mm.max(axis=0) - self.rest_mm.min(axis=0)
+        return float(min(extent / (np.asarray(self.grid) - 1)))
+
     def nearest_vertex(self, point_mm, free_only: bool = False, exclude=()) -> int:
         """Index of the vertex whose rest position is nearest to `point_mm` (not pinned to the
         world if `free_only`, and not one of `exclude`)."""
