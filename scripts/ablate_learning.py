@@ -20,7 +20,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from shapes import ANCHORS, JsonLines
+from shapes import JsonLines, cli, contour_paths
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
@@ -124,7 +124,8 @@ def markdown(rows: list[dict]) -> str:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rows", nargs="+", default=["seed", "stay2"], choices=list(ROWS))
+    ap.add_argument("--rows", nargs="+", choices=list(ROWS),
+                    help="default: seed stay2 (with --markdown: every row in the files)")
     ap.add_argument("--contours", nargs="+", default=["A", "H", "anchors/pts_3", "anchors/pts_17"],
                     help="testbed names, files, or anchors/NAME")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -139,18 +140,16 @@ def main():
     args = ap.parse_args()
     if args.markdown:
         rows = [json.loads(line)["row"] for p in args.markdown for line in p.read_text().splitlines()]
-        print(markdown([r for r in rows if r["row"] in args.rows] if args.rows != ap.get_default("rows")
-                       else rows))
+        print(markdown([r for r in rows if not args.rows or r["row"] in args.rows]))
         return
     cfg = Config()
     settings = dict(config=cfg.to_dict(), candidates=args.candidates, trials=args.trials,
                     seed=args.seed, iterations=args.iterations)
     store = JsonLines(args.out, settings)
     rows = []
-    for path in args.contours:
-        path = str(ANCHORS / (path.split("/", 1)[1] + ".npz")) if path.startswith("anchors/") else path
+    for path in contour_paths(args.contours):
         setup = None
-        for row in args.rows:
+        for row in args.rows or ["seed", "stay2"]:
             for seed in args.seeds:
                 key = f"{row}/{Path(path).stem}/{seed}"
                 rec = store.done.get(key)
@@ -164,4 +163,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

@@ -10,8 +10,9 @@ For the default 25 x 25 sheet and a 50 x 50 one (same 100 mm size), medians over
 - cut_mechanism_ratio: (cutting ops + physics) / physics, both timed during the same cut: the
   cost of the cutting mechanism alone.
 `variants` times the 25 x 25 sheet cut with the gripper holding a pinch point (the SFP kind of
-cut) per material (isotropic, woven) and grasp (one vertex, the default jaw patch), repeats
-interleaved; `ratios` compares them (woven / isotropic, patch / vertex).
+cut) per material (isotropic, woven; same E) and grasp (one vertex, the default jaw patch; and
+the patch on stiff servos), repeats interleaved; `ratios` compares them (woven / isotropic,
+patch / vertex, servo / kinematic patch).
 
 Usage: python scripts/bench_sim.py [--repeats 5] [--contour A]
 """
@@ -88,6 +89,9 @@ def bench_variants(contour, repeats: int) -> dict:
     cfgs = {f"{mat}_{grip}": replace(base.with_sheet(material=mat),
                                      sim=replace(base.sim, jaw_radius_mm=r))
             for mat in ("isotropic", "woven") for grip, r in (("vertex", 0.0), ("patch", 6.0))}
+    # the same patch held by stiff servos instead of kinematically (why kinematic is the default)
+    cfgs["woven_patch_servo"] = replace(cfgs["woven_patch"],
+                                        sim=replace(cfgs["woven_patch"].sim, pinch="servo"))
     runs = {k: [] for k in cfgs}
     for _ in range(repeats):  # interleaved, so that machine noise hits every variant alike
         for k, c in cfgs.items():
@@ -99,7 +103,8 @@ def bench_variants(contour, repeats: int) -> dict:
         woven_over_isotropic_step=round(step["woven_patch"] / step["isotropic_patch"], 3),
         woven_over_isotropic_step_vertex=round(step["woven_vertex"] / step["isotropic_vertex"], 3),
         patch_over_vertex_step=round(step["isotropic_patch"] / step["isotropic_vertex"], 3),
-        patch_over_vertex_step_woven=round(step["woven_patch"] / step["woven_vertex"], 3))
+        patch_over_vertex_step_woven=round(step["woven_patch"] / step["woven_vertex"], 3),
+        servo_over_kinematic_patch_step=round(step["woven_patch_servo"] / step["woven_patch"], 3))
     return dict(pinch_mm=[round(p, 3) for p in pinch],
                 medians={k: {f: round(x, 3) for f, x in m.items()} for k, m in med.items()},
                 ratios=ratios)

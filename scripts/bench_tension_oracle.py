@@ -18,7 +18,8 @@ import json
 from pathlib import Path
 
 import numpy as np
-from shapes import JsonLines, add_physics_args, contour_paths, physics_config, run_rows
+from shapes import (JsonLines, add_physics_args, cli, contour_paths, physics_config,
+                    run_rows)
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
@@ -93,4 +94,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

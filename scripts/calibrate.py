@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.stats import spearmanr
-from shapes import (ANCHORS, JsonLines, add_physics_args, berkeley_gains, contour_paths,
+from shapes import (ANCHORS, JsonLines, add_physics_args, berkeley_gains, cli, contour_paths,
                     physics_config, run_rows)
 
 from mdrlt.config import Config
@@ -80,4 +80,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from shapes import cli
+
 from mdrlt.config import SheetConfig
 from mdrlt.sim.material import measure
 
@@ -28,4 +30,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

@@ -11,9 +11,13 @@ ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contou
 
 
 def contour_paths(names: list[str]) -> list[str]:
-    """Contour arguments as given, with `anchors` expanded to the anchor files."""
+    """Contour arguments as given, with `anchors` expanded to the anchor files and
+    `anchors/NAME` to one of them."""
     out = []
     for name in names:
+        if name.startswith("anchors/"):
+            out.append(str(ANCHORS / f"{name.split('/', 1)[1]}.npz"))
+            continue
         if name != "anchors":
             out.append(name)
             continue
@@ -84,3 +88,16 @@ def run_rows(paths: list[str], store: JsonLines, compute) -> list[dict]:
         rows.append(row)
         print(json.dumps(row), flush=True)
     return rows
+
+
+def cli(main):
+    """Run a script's `main`: a bad contour, file or setting exits 2 with one line."""
+    import sys
+
+    from mdrlt.errors import MdrltError
+
+    try:
+        main()
+    except (MdrltError, ValueError, OSError) as e:
+        print(f"{Path(sys.argv[0]).name}: error: {' '.join(str(e).split())}", file=sys.stderr)
+        sys.exit(2)

@@ -14,7 +14,7 @@ import json
 import time
 
 import numpy as np
-from shapes import ANCHORS, contour_paths
+from shapes import ANCHORS, cli, contour_paths
 
 from mdrlt.config import Config
 from mdrlt.contours import get_testbed, load_contour, split_segments
@@ -60,4 +60,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

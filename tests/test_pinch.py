@@ -50,3 +50,18 @@ def test_fixed_pin_and_gripper_patches_do_not_share_vertices():
     sim.grasp((58.0, 50.0))
     a, b = sim.pins.patch[0], sim.pins.patch[sim.gripper_slot]
     assert len(a) == 9 and len(b) > 0 and not set(a) & set(b)
+
+
+def test_arm_driven_grasper_moves_its_patch_rigidly():
+    sim = CuttingSim(replace(SMALL, sim=replace(SMALL.sim, tools="arm")))
+    sim.grasp((50.0, 50.0))  # set-up: the grasper is placed closed on the vertex
+    patch = sim.pins.patch[sim.gripper_slot]
+    before = sim.vertex_positions_mm()[patch].copy()
+    move = np.array([3.0, -2.0, 2.0])
+    sim.move_gripper(sim.pins.target(sim.gripper_slot) * 1000.0 + move)
+    sim.settle(1.5)
+    after = sim.vertex_positions_mm()[patch]
+    assert len(patch) == 9
+    spread = (after - before) - (after - before).mean(axis=0)
+    assert np.abs(spread).max() < 1e-3  # all together ...
+    np.testing.assert_allclose((after - before).mean(axis=0), move, atol=0.3)  # ... to the target

@@ -54,7 +54,8 @@ def score(contour: Contour, plan: CutPlan, controller, config: Config, sim: Cutt
 
 def best_constant_offset(contour: Contour, plan: CutPlan, config: Config, grid, sim: CuttingSim,
                          ramp_points: int = 20):
-    """The grid offset held for the whole cut that scores best; returns (offset, {offset: score})."""
+    """The grid offset held for the whole cut that scores best; returns
+    (offset, {offset: score})."""
     n = len(plan.order)
     table = {o: score(contour, plan, OffsetSchedule((o,) * n, ramp_points), config, sim)
              for o in grid}

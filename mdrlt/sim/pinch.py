@@ -10,7 +10,7 @@ rotation, so a translational weld is a full weld):
   (`apply`) their slide joints are set to the target with zero velocity, and a large armature
   keeps the step's forces from moving them. Nothing is added to the system, so the M + K solve
   of the discrete integrator stays as well conditioned as the free sheet's (stiff servos on a
-  patch make it ~2x slower, docs/calibration.md).
+  patch make it ~3x slower per step, docs/calibration.md).
 - "servo": three stiff position actuators per patch vertex, retargeted onto the vertex's own
   slide joints (`actuator_trnid`), gains switched on and off. No constraint rows.
 - "weld": a connect equality per patch vertex between the slot's mocap anchor and the vertex
@@ -21,14 +21,14 @@ where it is, and releasing only switches the holds off, so neither jolts the she
 
 from __future__ import annotations
 
-#: armature (kg) of a kinematically held vertex's joints: ~3e5 vertex masses of the default sheet
-HELD_ARMATURE_KG = 1.0
-
 import mujoco
 import numpy as np
 
 from mdrlt.config import SheetConfig, SimConfig
 from mdrlt.sim.sheet import SheetMesh
+
+#: armature (kg) of a kinematically held vertex's joints: ~3e5 vertex masses of the default sheet
+HELD_ARMATURE_KG = 1.0
 
 
 def patch_capacity(sheet: SheetConfig, sim: SimConfig) -> int:
@@ -54,7 +54,8 @@ class PinchSlots:
         self._rest_m = np.column_stack([mesh.rest_mm / 1000.0, np.zeros(mesh.n_vert)])
         self._armature0 = model.dof_armature.copy()
         self._kin_q = self._kin_v = np.zeros(0, int)  # qpos / dof addresses held kinematically
-        self._kin_val = np.zeros(0)
+        self._kin_val = np.zeros(0)  # their targets (joint displacements, m)
+        self._kin_slot: dict[int, slice] = {}  # each live slot's part of _kin_val
         shape = (self.n, self.capacity)
         if sim.pinch == "kinematic":
             pass
@@ -79,7 +80,8 @@ class PinchSlots:
 
     def held(self, but: int | None = None) -> np.ndarray:
         """Every vertex some slot (other than `but`) holds."""
-        return np.concatenate([np.zeros(0, int)] + [p for k, p in enumerate(self.patch) if k != but]).astype(int)
+        others = [p for k, p in enumerate(self.patch) if k != but]
+        return np.concatenate([np.zeros(0, int), *others]).astype(int)
 
     def hold(self, slot: int, vertex: int, target_m=None):
         """Close the slot's jaws on `vertex` and its patch, holding them where they are now,
@@ -105,7 +107,7 @@ class PinchSlots:
             eqs = self._eq[slot, :k]
             m.eq_obj2id[eqs] = self.mesh.vert_body[patch]
             m.eq_data[eqs, :6] = 0.0
-            m.eq_data[eqs, :3] = self._offset[slot]  # anchor on the mocap; body origin on the vertex
+            m.eq_data[eqs, :3] = self._offset[slot]  # on the mocap; the vertex at its origin
             self.data.eq_active[eqs] = 1
         self.move(slot, xpos[0].copy() if target_m is None else target_m)
 
@@ -115,11 +117,13 @@ class PinchSlots:
             return
         self._target[slot] = target_m
         if self.cfg.pinch == "kinematic":
-            self._gather()
+            sl = self._kin_slot.get(slot)
+            if sl is None:  # just grasped
+                self._gather()
+            else:  # every physics step with arm-driven tools: only this slot's targets
+                self._kin_val[sl] = self._joint_targets(slot).ravel()
         elif self.cfg.pinch == "servo":
-            patch = self.patch[slot]
-            self.data.ctrl[self._act[slot, :len(patch)]] = (
-                np.asarray(target_m) + self._offset[slot] - self._rest_m[patch])
+            self.data.ctrl[self._act[slot, :len(self.patch[slot])]] = self._joint_targets(slot)
         else:
             self.data.mocap_pos[self._mocap[slot]] = target_m
 
@@ -137,19 +141,20 @@ class PinchSlots:
     def _dofs(self, patch: np.ndarray) -> np.ndarray:
         return (self.model.jnt_dofadr[self.mesh.vert_jnt[patch]][:, None] + np.arange(3)).ravel()
 
+    def _joint_targets(self, slot: int) -> np.ndarray:
+        """(P, 3) slide-joint displacements that put the slot's patch on its target."""
+        return self._target[slot] + self._offset[slot] - self._rest_m[self.patch[slot]]
+
     def _gather(self):
-        """Collect every kinematically held joint and its target displacement."""
+        """Collect every kinematically held joint and its target (on grasp and release)."""
         live = [k for k in range(self.n) if self.vertex[k] >= 0]
-        if not live:
-            self._kin_q = self._kin_v = np.zeros(0, int)
-            self._kin_val = np.zeros(0)
-            return
-        patches = [self.patch[k] for k in live]
-        jnt = self.mesh.vert_jnt[np.concatenate(patches)]
+        jnt = self.mesh.vert_jnt[np.concatenate([np.zeros(0, int)] + [self.patch[k] for k in live])]
         self._kin_q = (self.model.jnt_qposadr[jnt][:, None] + np.arange(3)).ravel()
         self._kin_v = (self.model.jnt_dofadr[jnt][:, None] + np.arange(3)).ravel()
-        self._kin_val = np.concatenate([self._target[k] + self._offset[k] - self._rest_m[p]
-                                        for k, p in zip(live, patches)]).ravel()
+        self._kin_val = np.concatenate([np.zeros(0)] +
+                                       [self._joint_targets(k).ravel() for k in live])
+        ends = np.cumsum([0] + [3 * len(self.patch[k]) for k in live])
+        self._kin_slot = {k: slice(a, b) for k, a, b in zip(live, ends[:-1], ends[1:])}
 
     def apply(self):
         """Put kinematically held vertices on their targets (call before each physics step)."""
