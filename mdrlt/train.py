@@ -4,11 +4,18 @@ A run directory holds `config.json`, `checkpoints/iter_NNNN.zip` (one per iterat
 `progress.csv` (iteration, timesteps, mean_return, mean_score_mm2, wall_s), TensorBoard logs in
 `tb/`, and the final `policy.zip`. Rerunning the same command resumes from the last readable
 checkpoint; other settings are refused (`mdrlt.rundir.claim`; config.json is the record).
+
+Resume is exact: every iteration starts from fresh episodes with random states seeded by
+(seed, iteration) (torch, NumPy, Python, the envs), so an iteration depends only on the
+checkpoint before it (the weights and the value optimizer's state) and a run interrupted at any
+moment and resumed ends with the same policy, bit for bit, as one that was not. An episode still
+running when an iteration's batch is full is cut off there (its last value bootstraps the rest).
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import os
 import signal
 import time
@@ -19,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from mdrlt.contours import Contour
+from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.registry import MOST_LIKELY_ACTION
@@ -53,10 +61,11 @@ def _task_json(task: TensionTaskConfig) -> dict:
 _RUN_ONLY = ("n_envs", "vec_env")  # settings that do not change what is learned
 
 
-def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: int,
-                 vec_env: str = "threads"):
-    """`n_envs` environments; more than one step in threads of this process ("threads",
-    `ThreadedVecEnv`), in subprocesses ("subproc") or one after the other ("dummy")."""
+def make_vec_env(contour: Contour | TaskPool, task: TensionTaskConfig | None, n_envs: int,
+                 seed: int, vec_env: str = "threads"):
+    """`n_envs` environments of `task` on `contour` (or of a `TaskPool`, task None); more than
+    one step in threads of this process ("threads", `ThreadedVecEnv`), in subprocesses
+    ("subproc") or one after the other ("dummy")."""
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -66,7 +75,7 @@ def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: i
                  subproc=lambda fns: SubprocVecEnv(fns, start_method="fork"))
     if vec_env not in kinds:
         raise MdrltError(f"vec_env {vec_env!r}: choose from {', '.join(kinds)}")
-    kw = {k: v for k, v in vars(task).items()}
+    kw = {} if task is None else dict(vars(task))
 
     parent = os.getpid()
 
@@ -75,7 +84,9 @@ def make_vec_env(contour: Contour, task: TensionTaskConfig, n_envs: int, seed: i
             if os.getpid() != parent:  # a worker: the parent handles Ctrl-C and closes it
                 for sig in (signal.SIGINT, signal.SIGTERM):
                     signal.signal(sig, signal.SIG_IGN)
-            env = Monitor(PatternCuttingEnv(contour, **kw), info_keywords=("score_mm2",))
+            env = contour.make_env() if isinstance(contour, TaskPool) else \
+                PatternCuttingEnv(contour, **kw)
+            env = Monitor(env, info_keywords=("score_mm2",))
             env.reset(seed=seed + i)
             return env
         return make
@@ -102,9 +113,12 @@ def _latest_checkpoint(out: Path) -> tuple[int, Path | None]:
     return (0, None) if good is None else (int(good.stem.split("_")[1]), good)
 
 
-def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, out_dir,
-                 quiet: bool = False, overwrite: bool = False) -> dict:
-    """Train (or resume training) one tensioning policy; returns a summary dict. `overwrite`
+def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
+                 cfg: TrainConfig, out_dir, quiet: bool = False, overwrite: bool = False,
+                 init_policy=None) -> dict:
+    """Train (or resume training) one tensioning policy for `task` on `contour`, or one shared
+    policy over a `TaskPool` (task None); returns a summary dict. `init_policy` (a policy
+    file with the same spaces) gives the starting weights, for fine-tuning. `overwrite`
     empties a run directory of other settings first."""
     import torch
     from sb3_contrib import TRPO
@@ -112,8 +126,14 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
     from tqdm.auto import tqdm
 
     out = Path(out_dir)
-    meta = contour_settings(contour, task=_task_json(task),
-                            train={k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY})
+    train = {k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY}
+    if init_policy is not None:
+        init_policy = policy_file(init_policy)
+        train["init_policy_sha256"] = sha256(init_policy)
+    pooled = isinstance(contour, TaskPool)
+    meta = (dict(contour.settings(), train=train) if pooled else
+            contour_settings(contour, task=_task_json(task), train=train))
+    task = contour.tasks[0][1] if pooled else task  # the MDP's shape (the pool's are alike)
     n_envs = max(1, cfg.n_envs)
     if cfg.batch % n_envs:
         raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
@@ -139,6 +159,8 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
                                                dict(log_std_init=cfg.log_std_init))),
                          tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
             _bias_stay(model, task, cfg.stay_bias)
+            if init_policy is not None:
+                model.policy.load_state_dict(load_policy(init_policy).policy.state_dict())
 
         class Episodes(BaseCallback):
             def _on_step(self) -> bool:
@@ -150,6 +172,7 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
         for it in range(done + 1, cfg.iterations + 1):
             rows: list = []
             t0 = time.perf_counter()
+            _start_iteration(model, cfg.seed, it)
             model.learn(total_timesteps=cfg.batch, reset_num_timesteps=False,
                         callback=Episodes(), tb_log_name="trpo", progress_bar=False)
             ret = float(np.mean([r for r, _ in rows])) if rows else float("nan")
@@ -171,6 +194,15 @@ def train_policy(contour: Contour, task: TensionTaskConfig, cfg: TrainConfig, ou
         bar.close()
         venv.close()
     return _summary(out, resumed_from=done)
+
+
+def _start_iteration(model, seed: int, it: int):
+    """Seed every random state from (seed, iteration) and start fresh episodes, so that the
+    iteration depends only on the weights it starts from (exact resume)."""
+    it_seed = int(np.random.SeedSequence([seed, it]).generate_state(1)[0] % 2 ** 31)
+    model.set_random_seed(it_seed)  # Python, NumPy, torch, the action space, the envs' seeds
+    model._last_obs = model.env.reset()  # noqa: SLF001 (SB3 starts learn() from these)
+    model._last_episode_starts = np.ones((model.env.num_envs,), dtype=bool)  # noqa: SLF001
 
 
 def _entropy(model) -> float:
@@ -221,14 +253,25 @@ def _summary(out: Path, resumed_from: int) -> dict:
                 wall_s=round(sum(float(r["wall_s"]) for r in rows), 2))
 
 
-def load_policy(path):
-    """A saved TRPO policy; a clear error if the file is missing or unreadable."""
-    from sb3_contrib import TRPO
+def policy_file(path) -> Path:
+    """The policy file at `path` (a file, or a run directory's policy.zip); a clear error if
+    there is none."""
     p = Path(path)
     if p.is_dir():
         p = p / "policy.zip"
     if not p.is_file():
         raise MdrltError(f"{p}: no such policy file")
+    return p
+
+
+def sha256(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def load_policy(path):
+    """A saved TRPO policy; a clear error if the file is missing or unreadable."""
+    from sb3_contrib import TRPO
+    p = policy_file(path)
     try:
         return TRPO.load(p, device="cpu")
     except Exception as e:  # noqa: BLE001 (zip, pickle, torch errors all mean "unreadable")

@@ -82,10 +82,10 @@ def train_tiny(tmp_path, iterations=6):
     from mdrlt.contours import load_contour
     from mdrlt.envs.suite import TensionTaskConfig
     from mdrlt.train import TrainConfig, train_policy
-    task = TensionTaskConfig(pinch_mm=TASK["pinch_mm"],
+    task = TensionTaskConfig(pinch_mm=TASK["pinch_mm"], discrete=False, offset_mm=8.0,
                              config=replace(SMALL, variation=TrialVariation.none()))
     cfg = TrainConfig(iterations=iterations, batch=480 if iterations > 3 else 120, n_envs=1,
-                      seed=0)
+                      seed=0, log_std_init=-1.5)
     return task, train_policy(load_contour("H"), task, cfg, tmp_path / "run", quiet=True)
 
 
@@ -101,7 +101,7 @@ def test_tiny_training_beats_a_random_policy(tmp_path):
         rng = np.random.default_rng(0)
 
         def predict(self, obs, deterministic=True):
-            return self.rng.integers(5), None
+            return self.rng.uniform(-1, 1, 2), None  # a random target offset per action
 
     rand = [r.symmetric_difference_mm2 for r in
             evaluate_policy(Random(), load_contour("H"), task, 4, seed=0)]

@@ -14,7 +14,8 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
 - observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
   rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
   from its planned rest position), `lookahead` (the next trajectory points relative to the
-  blade), `progress` (fraction of the stroke and of the episode's strokes done).
+  blade), `progress` (fraction of the stroke and of the episode's strokes done); with
+  `site_obs`, `site` (grasp point and nearest fixed pin relative to the blade, dm).
 - reward: dense, minus the deviation area added by each step (trapezoid rule on the cut's
   distance to the ideal contour, mm²), with a terminal correction so the return is exactly
   minus the episode's score: the whole contour's symmetric difference (mm²), or for a segment
@@ -70,6 +71,9 @@ class TensionTaskConfig:
     #: point, (x, y) in [-1, 1] x offset_mm, approached by at most move_mm per action (a
     #: policy whose mean is 0 holds still; exploration is noise around a held offset)
     offset_mm: float = 0.0
+    #: observe where the grasp point and the nearest fixed pin are relative to the blade
+    #: (`site`): what a policy shared across pinch points and contours needs to see
+    site_obs: bool = False
     config: Config = field(default_factory=Config)
 
 
@@ -203,7 +207,24 @@ class TensionTask(base.Task):
                             np.clip(err / 10.0, -OBS_CLIP, OBS_CLIP))
         obs["lookahead"] = self._lookahead(e) / 10.0
         obs["progress"] = physics.cut_progress()
+        if self.cfg.site_obs:
+            obs["site"] = self._site(e)
         return obs
+
+    def _site(self, e: Episode) -> np.ndarray:
+        """(grasp point - blade, nearest fixed pin - blade) in dm (sheet-sized: O(1)), and
+        whether there is a fixed pin; zeros where there is no grasp point or the cut is over."""
+        out = np.zeros(5)
+        if e.done:
+            return out
+        blade = e.blade_mm
+        if e.grasp_point_mm is not None:
+            out[:2] = (e.grasp_point_mm[:2] - blade) / 100.0
+        pins = np.asarray(e.plan.fixed_pins, float).reshape(-1, 2)
+        if len(pins):
+            near = pins[np.argmin(np.linalg.norm(pins - blade, axis=1))]
+            out[2:4], out[4] = (near - blade) / 100.0, 1.0
+        return out
 
     def _lookahead(self, e: Episode) -> np.ndarray:
         out = np.zeros((self.cfg.lookahead, 2))

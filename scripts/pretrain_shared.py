@@ -1,0 +1,70 @@
+"""Pretrain the shared, pinch-conditioned tensioning policy (mdrlt.shared) over a pool of
+search-like tasks on the built-in testbed, and ship it.
+
+Resumable (a training run directory under --out); prints progress. With --ship the final
+policy is copied to mdrlt/policies/pretrained/ (a few tens of kB) with a JSON card of how it
+was trained. The anchor shapes stay out of the pool: they are the held-out check.
+
+Usage: python scripts/pretrain_shared.py [--contours A B ...] [--iterations 150 --batch 2000]
+       [--out runs/shared] [--ship]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+
+from shapes import cli
+
+from mdrlt.config import Config
+from mdrlt.contours import load_contour, testbed_names
+from mdrlt.shared import PRETRAINED, pretraining_pool
+from mdrlt.train import TrainConfig, sha256, train_policy
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--contours", nargs="+", default=list(testbed_names()))
+    ap.add_argument("--whole", type=int, default=2, help="SDRLT-like pinch points per contour")
+    ap.add_argument("--per-segment", type=int, default=1,
+                    help="MDRLT-like pinch points per segment (with and without fixed pins)")
+    ap.add_argument("--iterations", type=int, default=150)
+    ap.add_argument("--batch", type=int, default=2000)
+    ap.add_argument("--step-size", type=float, default=0.01)
+    ap.add_argument("--log-std-init", type=float, default=-1.5)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default="runs/shared")
+    ap.add_argument("--ship", action="store_true", help="copy the policy into the package")
+    args = ap.parse_args()
+    pool = pretraining_pool([load_contour(c) for c in args.contours], Config(), args.seed,
+                            args.whole, args.per_segment)
+    cfg = TrainConfig(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
+                      log_std_init=args.log_std_init, seed=args.seed, n_envs=1)
+    print(json.dumps(dict(tasks=len(pool.tasks), contours=args.contours,
+                          steps=cfg.iterations * cfg.batch)), flush=True)
+    t0 = time.perf_counter()
+    summary = train_policy(pool, None, cfg, args.out)
+    print(json.dumps(dict(summary, session_wall_s=round(time.perf_counter() - t0, 1))))
+    if args.ship:
+        PRETRAINED.parent.mkdir(exist_ok=True)
+        shutil.copyfile(summary["policy"], PRETRAINED)
+        card = dict(file=PRETRAINED.name, sha256=sha256(PRETRAINED), contours=args.contours,
+                    tasks=len(pool.tasks), whole=args.whole, per_segment=args.per_segment,
+                    train=dict(algorithm="TRPO (sb3-contrib)", **{
+                        k: getattr(cfg, k) for k in ("iterations", "batch", "step_size",
+                                                      "log_std_init", "seed", "net_arch")}),
+                    reward="percent of each task's hold-still score",
+                    command="python scripts/pretrain_shared.py " + " ".join(
+                        f"--{k.replace('_', '-')} {v}" for k, v in (
+                            ("iterations", args.iterations), ("batch", args.batch),
+                            ("seed", args.seed))) + " --ship",
+                    last_mean_score_mm2=summary["last_mean_score_mm2"],
+                    wall_s=summary["wall_s"])
+        PRETRAINED.with_suffix(".json").write_text(json.dumps(card, indent=1) + "\n")
+        print(json.dumps(dict(shipped=str(PRETRAINED), bytes=PRETRAINED.stat().st_size)))
+
+
+if __name__ == "__main__":
+    cli(main)

@@ -1,0 +1,81 @@
+"""Exact resume of training, and the pieces of the shared (pinch-conditioned) policy: the
+site observation, the task pool, fine-tuning from given weights."""
+
+import shutil
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mdrlt.envs.pool import TaskPool, TaskPoolEnv
+from mdrlt.train import TrainConfig, load_policy, train_policy
+from tests.test_learning import LINE, PINCH, TARGETS
+
+SITE = replace(TARGETS, site_obs=True)
+TINY = TrainConfig(iterations=3, batch=60, log_std_init=-1.5, n_envs=1)
+
+
+def weights(path) -> dict:
+    return {k: v.numpy() for k, v in load_policy(path).policy.state_dict().items()}
+
+
+def assert_same_weights(a, b):
+    wa, wb = weights(a), weights(b)
+    assert wa.keys() == wb.keys()
+    for k in wa:
+        np.testing.assert_array_equal(wa[k], wb[k], err_msg=k)
+
+
+@pytest.mark.parametrize("n_envs", [1, 2])
+def test_resumed_training_equals_uninterrupted_bit_for_bit(tmp_path, n_envs):
+    cfg = replace(TINY, n_envs=n_envs)
+    train_policy(LINE, TARGETS, cfg, tmp_path / "whole", quiet=True)
+    train_policy(LINE, TARGETS, cfg, tmp_path / "cut", quiet=True)
+    run = tmp_path / "cut"
+    for name in ("checkpoints/iter_0003.zip", "checkpoints/iter_0002.zip", "policy.zip"):
+        (run / name).unlink()  # as if killed during iteration 2
+    summary = train_policy(LINE, TARGETS, cfg, run, quiet=True)
+    assert summary["resumed_from_iteration"] == 1
+    assert_same_weights(tmp_path / "whole", run)
+
+
+def test_site_observation_says_where_the_gripper_holds():
+    from mdrlt.envs.gym_env import PatternCuttingEnv
+    plain, site = (PatternCuttingEnv(LINE, **vars(t)) for t in (TARGETS, SITE))
+    assert site.observation_space.shape[0] == plain.observation_space.shape[0] + 5
+    obs, _ = site.reset(seed=0)
+    blade = site.episode.blade_mm
+    np.testing.assert_allclose(obs[-5:-3], (np.array(PINCH) - blade) / 100.0, atol=1e-6)
+    assert obs[-1] == 0.0  # no fixed pin
+
+
+def test_pool_draws_tasks_seeded_and_scales_rewards_to_hold_still():
+    other = replace(SITE, pinch_mm=(60.0, 40.0))
+    pool = TaskPool(((LINE, SITE), (LINE, other)))
+    draws = []
+    for _ in range(2):
+        env = pool.make_env()
+        env.reset(seed=5)
+        draws.append([env.reset()[1]["task"] for _ in range(6)])
+    assert draws[0] == draws[1] and set(draws[0]) == {0, 1}
+    env = TaskPoolEnv(((LINE, SITE),))
+    env.reset(seed=0)
+    ret, done, info = 0.0, False, {}
+    while not done:
+        _, r, done, _, info = env.step(np.zeros(2))
+        ret += r
+    assert np.isclose(ret, -100.0)  # holding still: minus 100 % of the hold-still score
+    assert np.isclose(info["score_mm2"], env.hold_still_score(0))  # info stays in mm²
+
+
+def test_fine_tuning_starts_from_the_given_weights(tmp_path):
+    pool = TaskPool(((LINE, SITE),))
+    base = tmp_path / "shared"
+    train_policy(pool, None, replace(TINY, iterations=1), base, quiet=True)
+    zero = replace(TINY, iterations=0)
+    start = train_policy(pool, None, zero, tmp_path / "start", quiet=True, init_policy=base)
+    assert start["iterations"] == 0
+    assert_same_weights(base, tmp_path / "start")
+    with pytest.raises(Exception, match="refuse|other settings|differ"):
+        train_policy(pool, None, zero, tmp_path / "start", quiet=True)  # no init: other run
+    shutil.rmtree(tmp_path / "start")
