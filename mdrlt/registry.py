@@ -46,6 +46,27 @@ class SearchProfile:
     discrete: bool = True  #: 5-way moves (the seed), or continuous target offsets
     offset_mm: float = 0.0  #: continuous: target offsets span +-offset_mm (`TensionTaskConfig`)
     log_std_init: float = 0.0  #: continuous: initial log std of the Gaussian policy
+    #: "train": one TRPO policy per candidate from scratch (the seed); "shared": every
+    #: candidate is scored with the shared pinch-conditioned policy (`mdrlt.shared`, which
+    #: fixes the action model: target offsets +-8 mm), and only the best `finalists` of each
+    #: stroke are fine-tuned from it, `iterations` x `batch` steps each
+    policy: str = "train"
+    finalists: int = 0
+    shared_policy: str = ""  #: "shared": the policy file; "" = the shipped one
+
+    def policies_trained(self, method: str, n_segments: int) -> int:
+        """TRPO runs of one search (from scratch, or fine-tunes of the shared policy)."""
+        per_stroke = self.candidates(method, n_segments)
+        strokes = 1 if method == "sdrlt" else n_segments
+        if self.policy == "shared":
+            per_stroke = min(per_stroke, self.finalists)
+        return per_stroke * strokes
+
+    def candidates(self, method: str, n_segments: int) -> int:
+        """Candidates drawn per stroke (SDRLT: one stroke, the whole contour)."""
+        if method == "sdrlt":
+            return self.sdrlt_candidates
+        return self.m_two if n_segments <= 2 else self.m_more
 
 
 PROFILES = {

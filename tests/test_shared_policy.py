@@ -79,3 +79,45 @@ def test_fine_tuning_starts_from_the_given_weights(tmp_path):
     with pytest.raises(Exception, match="refuse|other settings|differ"):
         train_policy(pool, None, zero, tmp_path / "start", quiet=True)  # no init: other run
     shutil.rmtree(tmp_path / "start")
+
+
+@pytest.fixture(scope="module")
+def tiny_shared(tmp_path_factory):
+    """A shared policy trained for one short iteration on the small sheet's contour H."""
+    from mdrlt.config import Config, SheetConfig
+    from mdrlt.contours import load_contour
+    from mdrlt.shared import pretraining_pool
+    small = Config(sheet=SheetConfig(vertices=(13, 13)))
+    pool = pretraining_pool([load_contour("H")], small, whole=1, per_segment=1)
+    out = tmp_path_factory.mktemp("shared")
+    train_policy(pool, None, TrainConfig(iterations=1, batch=60, log_std_init=-1.5, n_envs=1),
+                 out, quiet=True)
+    return small, out / "policy.zip"
+
+
+@pytest.mark.parametrize("variant", ["sdrlt", "mdrlt2"])
+def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
+        tmp_path, monkeypatch, tiny_shared, variant):
+    from mdrlt.contours import load_contour
+    from mdrlt.search import multipoint
+    small, policy = tiny_shared
+    prof = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=1,
+                                    batch=40, max_combinations=4, discrete=False, offset_mm=8.0,
+                                    policy="shared", finalists=1, shared_policy=str(policy))
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_shared", prof)
+    c = load_contour("H")
+    sel = multipoint.run_search(c, variant, tmp_path / "run", "tiny_shared", config=small,
+                                workers=1, quiet=True)
+    strokes = 1 if variant == "sdrlt" else sel["segments"]
+    assert sel["policy"] == "shared" and sel["candidates_trained"] == strokes
+    assert sel["candidates_scored"] >= sel["candidates_trained"]
+    finetuned = list((tmp_path / "run" / "candidates").glob("*/finetune/policy.zip"))
+    assert len(finetuned) == strokes
+    for p in sel["policies"]:  # the shared copy or a fine-tuned finalist, inside the run
+        assert p == multipoint.SHARED_COPY or p.endswith("finetune/policy.zip")
+        assert (tmp_path / "run" / p).is_file()
+    assert multipoint.run_search(c, variant, tmp_path / "run", "tiny_shared", config=small,
+                                 workers=1, quiet=True)["best_symmetric_difference_mm2"] == \
+        sel["best_symmetric_difference_mm2"]
+    run = multipoint.cut_with_run(c, tmp_path / "run", variant, trials=1, seed=0, config=small)
+    assert np.isfinite(run.trials[0].symmetric_difference_mm2)

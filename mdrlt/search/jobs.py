@@ -10,6 +10,7 @@ import numpy as np
 
 from mdrlt.config import Config
 from mdrlt.contours import Contour
+from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
@@ -24,28 +25,45 @@ def nominal(config: Config) -> Config:
 
 @dataclass(frozen=True)
 class CandidateJob:
+    """One candidate pinch point: train its policy (`train`; from `init_policy`'s weights if
+    given, else from scratch) or, with `train` None, score `init_policy` as it is."""
+
     contour: Contour
     task: TensionTaskConfig
-    train: TrainConfig
+    train: TrainConfig | None
     out_dir: str
     seed: int
     index: int
+    init_policy: str | None = None
+
+    @property
+    def policy(self) -> Path:
+        """Where the candidate's policy is (or will be)."""
+        return Path(self.out_dir) / "policy.zip" if self.train is not None else \
+            Path(self.init_policy)
 
 
 def run_candidate(job: CandidateJob) -> dict:
-    """Train the candidate's policy (resuming), score it on a nominal episode, write
-    `result.json` atomically; a candidate already scored (its result and policy intact) is
-    returned as it is."""
+    """Train the candidate's policy (resuming) unless it only scores a given one, score it on a
+    nominal episode, write `result.json` atomically; a candidate already scored (its result
+    and policy intact) is returned as it is. Fine-tuning rewards are in percent of the
+    candidate's hold-still score, like the shared policy's pretraining (`TaskPool`)."""
     out = Path(job.out_dir)
     done = out / "result.json"
-    if (res := finished(done)) is not None and readable(out / "policy.zip"):
+    if (res := finished(done)) is not None and readable(job.policy):
         return {**res, "resumed": True}
-    summary = train_policy(job.contour, job.task, job.train, out, quiet=True)
+    summary = None
+    out.mkdir(parents=True, exist_ok=True)
+    if job.train is not None:
+        on = (TaskPool(((job.contour, job.task),)), None) if job.init_policy else \
+            (job.contour, job.task)
+        summary = train_policy(*on, job.train, out, quiet=True, init_policy=job.init_policy)
     task = replace(job.task, config=nominal(job.task.config))
     ep = _episode(job.contour, task, job.seed, 0)
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
-    policies = [load_policy(out) if t is not None else None for t in tasks]
+    policy = load_policy(job.policy)
+    policies = [policy if t is not None else None for t in tasks]
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
              - ep.partial_symmetric_difference_mm2(job.task.segment)

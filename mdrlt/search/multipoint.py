@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import itertools
 import json
+import shutil
 import subprocess
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,10 @@ from mdrlt.search.jobs import CandidateJob, ComboJob, evaluate_run, nominal, run
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score
 from mdrlt.rundir import write_json
-from mdrlt.train import TrainConfig
+from mdrlt.shared import pretrained_policy
+from mdrlt.train import TrainConfig, policy_file, sha256
+
+SHARED_COPY = "shared_policy.zip"  #: the shared policy, as the run directory keeps it
 
 VARIANTS = LEARNED
 
@@ -102,6 +106,7 @@ def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
                              move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
                              offset_mm=prof.get("offset_mm", 0.0),
+                             site_obs=prof.get("policy") == "shared",
                              fixed_pins_mm=tuple(tuple(p) for p in manifest["fixed_pins"]),
                              segment=segment, order=tuple(manifest["order"]),
                              reverse=manifest["reversed"], config=config)
@@ -119,6 +124,10 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest = plan_search(contour, variant, prof, seed, config, quiet)
+    shared = None
+    if prof.policy == "shared":
+        shared = policy_file(prof.shared_policy or pretrained_policy())
+        manifest["shared_policy_sha256"] = sha256(shared)
     path = out / "manifest.json"
     if path.exists():
         old = json.loads(path.read_text())
@@ -132,15 +141,25 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
                         step_size=prof.step_size, stay_bias=prof.stay_bias,
                         log_std_init=prof.log_std_init)
     whole = variant == "sdrlt"
+    if shared is not None:  # the run directory keeps the policy its candidates were scored by
+        if not (out / SHARED_COPY).is_file() or sha256(out / SHARED_COPY) != sha256(shared):
+            shutil.copyfile(shared, out / SHARED_COPY)
     # policies train on the nominal sheet (like the seed's deterministic simulator); the
     # trials that evaluate them vary it
-    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, nominal(config)), train,
-                         str(out / "candidates" / f"{k}_{i:02d}"), seed, i)
+    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, nominal(config)),
+                         None if shared else train, str(out / "candidates" / f"{k}_{i:02d}"),
+                         seed, i, None if shared is None else str(out / SHARED_COPY))
             for k, stroke in enumerate(manifest["candidates"]) for i, p in enumerate(stroke)]
+    what = "candidates (shared policy)" if shared else "candidates"
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
-                       f"{contour.name}: {variant} candidates", quiet)
+                       f"{contour.name}: {variant} {what}", quiet)
     per_stroke = [[(j, r) for j, r in zip(jobs, results) if j.out_dir.split("/")[-1]
                    .startswith(f"{k}_")] for k in range(len(manifest["candidates"]))]
+    trained = 0 if shared else len(jobs)
+    if shared is not None and prof.finalists > 0:
+        per_stroke, trained = _fine_tune(per_stroke, prof.finalists, train, executor, workers,
+                                         ray_address, f"{contour.name}: {variant} fine-tuning",
+                                         quiet)
 
     if whole:  # each candidate was already scored on the whole contour
         ok = [(j, r) for j, r in per_stroke[0] if not r["unstable"]] or per_stroke[0]
@@ -157,7 +176,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
             js = [per_stroke[k][i][0] for k, i in enumerate(pick)]
             key = "-".join(f"{i:02d}" for i in pick)
             combo_jobs.append((js, ComboJob(contour, tuple(j.task for j in js),
-                                            tuple(j.out_dir for j in js), seed,
+                                            tuple(str(j.policy) for j in js), seed,
                                             str(out / "combinations" / f"{key}.json"))))
         combo_res = run_jobs(score_combination, [c for _, c in combo_jobs], executor, workers,
                              ray_address, f"{contour.name}: combinations", quiet)
@@ -170,14 +189,36 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
         fixed_pins=manifest["fixed_pins"],
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
-        policies=[str(Path(j.out_dir).relative_to(out)) for j in chosen],
+        policies=[str(j.policy.relative_to(out)) for j in chosen],
         order=manifest["order"], reversed=manifest["reversed"],
-        candidates_trained=len(jobs), combinations_evaluated=evaluated,
+        policy=prof.policy, candidates_scored=len(jobs),
+        candidates_trained=trained, combinations_evaluated=evaluated,
         combinations_bounded=bounded,
         best_symmetric_difference_mm2=round(float(best_score), 3),
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
     write_json(out / "selection.json", selection)
     return selection
+
+
+def _fine_tune(per_stroke, finalists: int, train: TrainConfig, executor, workers, ray_address,
+               what: str, quiet: bool):
+    """Fine-tune the shared policy on each stroke's best `finalists` candidates (into
+    `candidates/S_NN/finetune/`); a finalist keeps the fine-tuned policy only where it scores
+    better on the nominal episode. Returns the updated per-stroke (job, result) lists and the
+    number of policies trained."""
+    picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
+        [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
+    jobs = [replace(per_stroke[k][i][0], train=train,
+                    out_dir=str(Path(per_stroke[k][i][0].out_dir) / "finetune"))
+            for k, i in picks]
+    results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
+    out = [list(s) for s in per_stroke]
+    for (k, i), job, res in zip(picks, jobs, results):
+        before = out[k][i][1]
+        if ranking_score(res["score_mm2"], res["unstable"]) < \
+                ranking_score(before["score_mm2"], before["unstable"]):
+            out[k][i] = (job, {**res, "shared_score_mm2": before["score_mm2"]})
+    return out, len(jobs)
 
 
 def select_best(scores: list[float]) -> int:
