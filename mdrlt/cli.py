@@ -90,11 +90,12 @@ def _method_cost(contour, method: str, trials: int, candidates: int, profile: st
     elif method in LEARNED and profile:
         from mdrlt.contours import split_segments
         prof, n = PROFILES[profile], len(split_segments(contour))
-        m = prof.m_two if n <= 2 else prof.m_more
-        policies = prof.sdrlt_candidates if method == "sdrlt" else m * n
+        m = prof.candidates(method, n)
+        policies = prof.policies_trained(method, n)
+        scored = m * (1 if method == "sdrlt" else n)
         combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=policies + combos)
+                    episodes=scored + policies + combos)
     return cost
 
 
