@@ -56,6 +56,9 @@ def test_wheel_and_sdist_contain_the_models(dist):
     for f in MODEL_FILES:
         assert f"mdrlt/models/{f}" in wheel
         assert any(n.endswith(f"/mdrlt/models/{f}") for n in sdist), f
+    for f in ("shared_offset8.zip", "shared_offset8.json"):  # the pretrained shared policy
+        assert f"mdrlt/policies/pretrained/{f}" in wheel
+        assert any(n.endswith(f"/mdrlt/policies/pretrained/{f}") for n in sdist), f
 
 
 def test_installed_wheel_works_outside_the_checkout(dist, tmp_path):
@@ -87,11 +90,15 @@ from mdrlt.config import Config, SheetConfig
 small = dict(config=Config(sheet=SheetConfig(vertices=(13, 13))), pinch_mm=(60.0, 50.0))
 obs, _ = gymnasium.make("mdrlt/PatternCutting-v0", contour="H", **small).reset(seed=0)
 ts = suite.load("contour_h", **small).reset()
+from mdrlt.shared import pretrained_policy
+from mdrlt.train import load_policy
+load_policy(pretrained_policy())
 print(json.dumps(dict(package=mdrlt.__file__, models=str(models.path()), obs=len(obs),
-                      suite=sorted(ts.observation))))
+                      suite=sorted(ts.observation), shared=str(pretrained_policy()))))
 """
     r = subprocess.run([py, "-c", code], **run)
     assert r.returncode == 0, r.stderr
     info = json.loads(r.stdout.splitlines()[-1])
     assert info["package"].startswith(site) and info["models"].startswith(site)
+    assert info["shared"].startswith(site)
     assert info["obs"] > 0 and "fiducials" in info["suite"]

@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mdrlt.envs.pool import TaskPool, TaskPoolEnv
+from mdrlt.envs.pool import MIN_SCALE_MM2, TaskPool, TaskPoolEnv
 from mdrlt.train import TrainConfig, load_policy, train_policy
 from tests.test_learning import LINE, PINCH, TARGETS
 
@@ -64,7 +64,8 @@ def test_pool_draws_tasks_seeded_and_scales_rewards_to_hold_still():
     while not done:
         _, r, done, _, info = env.step(np.zeros(2))
         ret += r
-    assert np.isclose(ret, -100.0)  # holding still: minus 100 % of the hold-still score
+    hold = env.hold_still_score(0)  # holding still: minus 100 % of it (at least the floor)
+    assert np.isclose(ret, -100.0 * hold / max(hold, MIN_SCALE_MM2))
     assert np.isclose(info["score_mm2"], env.hold_still_score(0))  # info stays in mm²
 
 

@@ -3,8 +3,9 @@ that one policy learns them all (the shared, pinch-conditioned policy of `mdrlt.
 
 Every task must give the same observation and action spaces (same `TensionTaskConfig` MDP
 fields; `site_obs=True` so the policy sees where it holds). Rewards are in percent of the
-task's hold-still score (`scale_rewards`): a task whose cut errs by 300 mm² and one that errs by
-30 mm² weigh the same in a batch; `info["score_mm2"]` stays in mm².
+task's hold-still score (`scale_rewards`; at least MIN_SCALE_MM2, as a segment's score can be
+nearly 0): a task whose cut errs by 300 mm² and one that errs by 30 mm² weigh the same in a
+batch; `info["score_mm2"]` stays in mm².
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.rundir import contour_settings
+
+#: the smallest hold-still score (mm²) rewards are scaled to (a segment that its neighbours
+#: already cut well scores ~1 mm²: scaled to it, a 10 mm² slip would outweigh a whole contour)
+MIN_SCALE_MM2 = 25.0
 
 
 class TaskPoolEnv(gymnasium.Env):
@@ -64,7 +69,7 @@ class TaskPoolEnv(gymnasium.Env):
         super().reset(seed=seed)
         i = int(self.np_random.integers(len(self.tasks)))
         if self.scale_rewards and i not in self._scale:
-            self._scale[i] = 100.0 / max(self.hold_still_score(i), 1e-6)
+            self._scale[i] = 100.0 / max(self.hold_still_score(i), MIN_SCALE_MM2)
         self._current = i
         obs, info = self._env(i).reset(seed=int(self.np_random.integers(2 ** 31 - 1)),
                                        options=options)
