@@ -122,3 +122,16 @@ def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
         sel["best_symmetric_difference_mm2"]
     run = multipoint.cut_with_run(c, tmp_path / "run", variant, trials=1, seed=0, config=small)
     assert np.isfinite(run.trials[0].symmetric_difference_mm2)
+
+
+def test_blade_frame_offsets_point_away_from_the_blade():
+    from mdrlt.envs.gym_env import PatternCuttingEnv
+    env = PatternCuttingEnv(LINE, **vars(replace(SITE, offset_frame="blade")))
+    env.reset(seed=0)
+    e = env.episode
+    away = e.grasp_point_mm[:2] - e.blade_mm
+    env.step(np.array([1.0, 0.0]))  # "further from the scissor", 1 mm per action
+    moved = e.gripper_displacement_mm()[:2]
+    np.testing.assert_allclose(moved, away / np.linalg.norm(away) * TARGETS.move_mm, atol=1e-9)
+    with pytest.raises(Exception, match="offset_frame"):
+        PatternCuttingEnv(LINE, **vars(replace(SITE, offset_frame="polar")))

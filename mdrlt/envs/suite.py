@@ -71,6 +71,10 @@ class TensionTaskConfig:
     #: point, (x, y) in [-1, 1] x offset_mm, approached by at most move_mm per action (a
     #: policy whose mean is 0 holds still; exploration is noise around a held offset)
     offset_mm: float = 0.0
+    #: target offsets' axes: the sheet's (x, y), or "blade": (away from the blade along the
+    #: blade-to-grasp line, its left normal), so that "pull away from the scissor" is one
+    #: action wherever the pinch point is
+    offset_frame: str = "sheet"
     #: observe where the grasp point and the nearest fixed pin are relative to the blade
     #: (`site`): what a policy shared across pinch points and contours needs to see
     site_obs: bool = False
@@ -120,6 +124,8 @@ class TensionTask(base.Task):
     def __init__(self, contour: Contour, cfg: TensionTaskConfig, random=None):
         super().__init__(random=random)
         self.contour, self.cfg = contour, cfg
+        if cfg.offset_frame not in ("sheet", "blade"):
+            raise MdrltError(f"offset_frame {cfg.offset_frame!r}: choose sheet or blade")
         self.plan = make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm)
         n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
@@ -183,7 +189,8 @@ class TensionTask(base.Task):
         if self.cfg.discrete:
             move = _MOVES[int(action) + (0 if self.cfg.stay else 1)] * self.cfg.move_mm
         elif self.cfg.offset_mm > 0:
-            move = np.clip(np.asarray(action, float), -1, 1) * self.cfg.offset_mm - here
+            move = self._frame(e) @ np.clip(np.asarray(action, float), -1, 1) \
+                * self.cfg.offset_mm - here
             n = np.linalg.norm(move)
             move *= min(1.0, self.cfg.move_mm / n) if n > 0 else 0.0
         else:
@@ -191,6 +198,14 @@ class TensionTask(base.Task):
         d = here + move
         if np.linalg.norm(d) <= e.config.cut.max_gripper_displacement_mm + 1e-9:
             e.move_gripper(d)
+
+    def _frame(self, e: Episode) -> np.ndarray:
+        """Columns: the target offset's axes in the sheet plane (`offset_frame`)."""
+        if self.cfg.offset_frame == "sheet" or e.done or e.grasp_point_mm is None:
+            return np.eye(2)
+        u = e.grasp_point_mm[:2] - e.blade_mm
+        u = u / (np.linalg.norm(u) or 1.0)
+        return np.column_stack([u, [-u[1], u[0]]])
 
     # ------------------------------------------------------------- observing
     def get_observation(self, physics: Physics):
