@@ -4,12 +4,14 @@ Ctrl-C exits 130 and SIGTERM 143, with one line, keeping the work that finished.
 from __future__ import annotations
 
 import argparse
+import codecs
 import json
 import math
 import os
 import signal
 import sys
 import typing
+import warnings
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
@@ -17,7 +19,8 @@ from pathlib import Path
 from mdrlt.errors import MdrltError
 from mdrlt.registry import (BASELINE_CANDIDATES, DEFAULT_CANDIDATES, DEFAULT_PROFILE, HELP,
                             LEARNED, METHODS, PROFILES)
-from mdrlt.rundir import check_out_dir, check_out_file, check_search_run
+from mdrlt.rundir import (check_out_dir, check_out_file, check_path, check_reproduction,
+                          check_search_run)
 
 MAX_TRIALS = 10_000
 MAX_CANDIDATES = 1_000
@@ -54,6 +57,16 @@ def check_ranges(args):
         v = getattr(args, dest, None)
         if v is not None and not ok(v):
             raise MdrltError(f"--{dest.replace('_', '-')} must be {what}, got {_num(v)}")
+
+
+def _path(text: str) -> str:
+    """argparse's type of every path argument: one the system can look up (no name too long,
+    no loop of links), so that no check after parsing trips over it."""
+    try:
+        check_path(text, "")
+    except MdrltError as e:
+        raise argparse.ArgumentTypeError(str(e).strip()) from None
+    return text
 
 
 def _xy(p) -> str:
@@ -315,9 +328,11 @@ def cmd_search(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from mdrlt.config import Config
-    from mdrlt.experiments import reproduce, resolve_contours
+    from mdrlt.experiments import reproduce, resolve_contours, run_settings
     contours = resolve_contours(args.contours)
     out = check_out_dir(args.out)
+    check_reproduction(out, run_settings(contours[0], args.trials, args.seed, args.profile,
+                                         Config()), args.overwrite)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     cands = BASELINE_CANDIDATES[args.profile]
     cost = sum((_method_cost(c, m, args.trials, cands, args.profile)
@@ -358,6 +373,11 @@ def _overwrite(parser):
                         help="start over where --out holds a run of other settings")
 
 
+def _contour(parser):
+    parser.add_argument("contour", type=_path,
+                        help="testbed name (A-N) or a .json / Berkeley .npz file")
+
+
 def _choices_help(names) -> str:
     """'ntb: no gripper; sfp: ...' from the registry."""
     return "; ".join(f"{m}: {HELP[m]}" for m in names)
@@ -377,18 +397,18 @@ def build_parser() -> argparse.ArgumentParser:
     ls.add_argument("--json", action="store_true")
     ls.set_defaults(func=cmd_contours_list)
     show = csub.add_parser("show", help="segments, joint areas and cutting order of a contour")
-    show.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
-    show.add_argument("--png", help="also draw it to this PNG file")
+    _contour(show)
+    show.add_argument("--png", type=_path, help="also draw it to this PNG file")
     show.add_argument("--no-order", action="store_true",
                       help="skip the cutting-order search (it simulates every order)")
     show.add_argument("--json", action="store_true", help="print one JSON object")
     show.set_defaults(func=cmd_contours_show)
 
     cut = sub.add_parser("cut", help="cut a contour with a method over seeded trials")
-    cut.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    _contour(cut)
     cut.add_argument("--method", default=METHODS[0], choices=METHODS,
                      help=_choices_help(METHODS) + "; learned methods read a search run (--run)")
-    cut.add_argument("--run", help="search run directory (for learned methods)")
+    cut.add_argument("--run", type=_path, help="search run directory (for learned methods)")
     cut.add_argument("--tools", default=SimConfig.tools, choices=tools,
                      help="kinematic: mocap tools (fast, default); arm: dVRK-like PSMs drive "
                           "the scissor and the gripper")
@@ -398,16 +418,16 @@ def build_parser() -> argparse.ArgumentParser:
     cut.add_argument("--candidates", type=int, default=DEFAULT_CANDIDATES,
                      help=f"pinch-point candidates sfp/stp choose from (default "
                           f"{DEFAULT_CANDIDATES})")
-    cut.add_argument("--video", metavar="OUT.mp4",
+    cut.add_argument("--video", metavar="OUT.mp4", type=_path,
                      help="also render trial 0 to this MP4 (and its last frame as a PNG)")
     cut.add_argument("--json", action="store_true", help="print one JSON object, no progress")
     cut.set_defaults(func=cmd_cut)
 
     rn = sub.add_parser("render", help="an offscreen MP4 (and PNG) of one cutting episode")
-    rn.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    _contour(rn)
     rn.add_argument("--method", default=METHODS[0], choices=METHODS)
-    rn.add_argument("--run", help="search run directory (for learned methods)")
-    rn.add_argument("--out", required=True, help="the MP4 to write")
+    rn.add_argument("--run", type=_path, help="search run directory (for learned methods)")
+    rn.add_argument("--out", required=True, type=_path, help="the MP4 to write")
     rn.add_argument("--camera", default="top", choices=["top", "oblique", "both"])
     rn.add_argument("--fps", type=float, default=30.0)
     rn.add_argument("--size", default="640x480", help="WIDTHxHEIGHT per camera view")
@@ -417,7 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
     rn.set_defaults(func=cmd_render)
 
     tr = sub.add_parser("train", help="train one pinch point's TRPO tensioning policy")
-    tr.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    _contour(tr)
     tr.add_argument("--pinch", type=float, nargs=2, required=True, metavar=("X", "Y"),
                     help="pinch point in mm (sheet frame)")
     tr.add_argument("--segment", type=int, help="learn on this segment only (cutting order)")
@@ -429,13 +449,13 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--vary", action="store_true",
                     help="train on varied sheets (default: the nominal sheet, like the seed)")
-    tr.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    tr.add_argument("--out", required=True, type=_path, help="run directory (rerun to resume)")
     _overwrite(tr)
     tr.add_argument("--json", action="store_true")
     tr.set_defaults(func=cmd_train)
 
     se = sub.add_parser("search", help="search pinch points and train their policies")
-    se.add_argument("contour", help="testbed name (A-N) or a .json / Berkeley .npz file")
+    _contour(se)
     se.add_argument("--variant", default=LEARNED[-1], choices=LEARNED,
                     help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
     se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
@@ -444,13 +464,13 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--executor", default="local", choices=["local", "ray"])
     se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     se.add_argument("--seed", type=int, default=0)
-    se.add_argument("--out", required=True, help="run directory (rerun to resume)")
+    se.add_argument("--out", required=True, type=_path, help="run directory (rerun to resume)")
     _overwrite(se)
     se.add_argument("--json", action="store_true")
     se.set_defaults(func=cmd_search)
 
     rp = sub.add_parser("reproduce", help="the seed's evaluation: Table 1, Fig. 8, Fig. 9")
-    rp.add_argument("--contours", nargs="+", default=["testbed"],
+    rp.add_argument("--contours", nargs="+", default=["testbed"], type=_path,
                     help="`testbed`, a folder of .json/.npz files, or names/files")
     rp.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     rp.add_argument("--trials", type=int, default=10)
@@ -459,12 +479,25 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     rp.add_argument("--executor", default="local", choices=["local", "ray"])
     rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
-    rp.add_argument("--out", required=True, help="output directory (rerun to resume)")
+    rp.add_argument("--out", required=True, type=_path,
+                    help="output directory (rerun to resume)")
     _overwrite(rp)
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
     rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
     rp.set_defaults(func=cmd_reproduce)
     return p
+
+
+def _stdout_errors(e: UnicodeEncodeError):
+    """What stdout cannot encode: a file name's undecodable bytes (argv's surrogate escapes)
+    as they were, anything else as a \\u escape, so that printing never fails."""
+    text = e.object[e.start:e.end]
+    if all("\udc80" <= c <= "\udcff" for c in text):
+        return bytes(ord(c) - 0xDC00 for c in text), e.end
+    return text.encode("ascii", "backslashreplace").decode("ascii"), e.end
+
+
+codecs.register_error("mdrlt.stdout", _stdout_errors)
 
 
 class Terminated(KeyboardInterrupt):
@@ -476,6 +509,10 @@ def _terminate(signum, frame):
 
 
 def main(argv=None) -> int:
+    if not sys.warnoptions:  # stderr holds progress and errors; `python -W default` shows more
+        warnings.simplefilter("ignore")
+    if hasattr(sys.stdout, "reconfigure"):
+        sys.stdout.reconfigure(errors="mdrlt.stdout")
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:

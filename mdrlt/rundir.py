@@ -61,6 +61,18 @@ def finished(path: Path) -> dict | None:
 
 
 # ---------------------------------------------------------------- output paths
+def check_path(path, what: str) -> Path:
+    """`path` if the system can look it up (it need not exist); else MdrltError naming why
+    not: a name too long, a loop of links, a folder we may not search."""
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as e:
+        raise MdrltError(f"{what} {os.fsdecode(path)}: {e.strerror or e}") from None
+    return Path(path)
+
+
 def _writable(folder: Path, what: str):
     try:
         with tempfile.TemporaryFile(dir=folder):
@@ -71,7 +83,7 @@ def _writable(folder: Path, what: str):
 
 def check_out_file(path, flag: str) -> Path:
     """An output file's path: not a folder, in an existing folder we can write in."""
-    p = Path(path)
+    p = check_path(path, flag)
     if p.is_dir():
         raise MdrltError(f"{flag} {p}: is a folder; name a file")
     if not p.parent.is_dir():
@@ -83,10 +95,11 @@ def check_out_file(path, flag: str) -> Path:
 def check_out_dir(path, flag: str = "--out") -> Path:
     """An output folder's path: a folder or not there yet (then its nearest existing parent
     is a folder we can write in); nothing is created."""
-    p = Path(path)
-    existing = next(a for a in (p, *p.parents) if a.exists() or a == a.parent)
+    p = check_path(path, flag)
+    existing = next(a for a in (p, *p.parents) if os.path.lexists(a) or a == a.parent)
     if not existing.is_dir():
-        raise MdrltError(f"{flag} {p}: {'is' if existing == p else f'{existing} is'} a file, "
+        what = "a link to nothing" if existing.is_symlink() and not existing.exists() else "a file"
+        raise MdrltError(f"{flag} {p}: {'is' if existing == p else f'{existing} is'} {what}, "
                          "not a folder")
     _writable(existing, f"{flag} {p}")
     return p
@@ -158,6 +171,31 @@ def claim(runs: Mapping[Path, dict], overwrite: bool = False, name: str = SETTIN
         d.mkdir(parents=True, exist_ok=True)
         if problems[d] is not None or not (d / name).exists():
             write_json(d / name, {**s, "versions": versions()})
+
+
+#: the keys of a reproduction contour's settings record that describe its contour; the rest
+#: are the same for every contour of one reproduction
+CONTOUR_KEYS = ("contour", "contour_points", "closed")
+
+
+def check_reproduction(out: Path, settings: dict, overwrite: bool = False, name: str = SETTINGS):
+    """Refuse a reproduction into `out` whose settings (but its contour) differ from those of
+    the contours `out` already holds (`out/contours/*/settings.json`), before anything there
+    changes: its tables would mix both. `overwrite` lets it start over on its own contours."""
+    folder = Path(out) / "contours"
+    if overwrite or not folder.is_dir():
+        return
+    shared = {k: v for k, v in json.loads(json.dumps(settings)).items() if k not in CONTOUR_KEYS}
+    for record in sorted(folder.glob(f"*/{name}")):
+        try:
+            recorded = {k: v for k, v in read_record(record).items() if k not in CONTOUR_KEYS}
+        except MdrltError:
+            continue  # a damaged record: `claim` sees to it if its contour is run again
+        diff = differences(recorded, shared)
+        if diff:
+            raise MdrltError(f"{out}: holds a reproduction with other settings: "
+                             f"{_describe(diff, recorded, shared)}; use another --out, or "
+                             "--overwrite to start over")
 
 
 def check_search_run(run, flag: str = "--run") -> Path:

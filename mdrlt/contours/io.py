@@ -3,7 +3,8 @@
 JSON: {"name": str (optional, default: the file's stem), "closed": bool, "points": [[x_mm, y_mm],
 ...]} in sheet mm (origin lower-left). A closed contour MUST repeat its first point at the end
 (within 1e-6 mm); otherwise it is rejected with "closed contour does not close", so a truncated
-file is never silently closed.
+file is never silently closed. A name (a file's stem too) names folders: printable text without
+/ or \\, not . or .., at most MAX_NAME_BYTES bytes.
 
 Berkeley `.npz`: `points` (K, 3) or (K, 2) in the 50 x 50 design grid over the whole sheet,
 x_mm = gx * width / 49, y_mm = gy * height / 49; closed when the first point equals the last.
@@ -27,6 +28,7 @@ from mdrlt.errors import ContourError, MdrltError
 #: Berkeley design-grid units per sheet side (grid 0..49 spans the sheet).
 BERKELEY_GRID_MAX = 49.0
 _SUFFIXES = (".json", ".npz")
+MAX_NAME_BYTES = 200
 
 
 def _err(path: Path | str, problem: str) -> ContourError:
@@ -51,7 +53,7 @@ def load_contour(spec: str | Path, sheet_mm: tuple[float, float] = (100.0, 100.0
     else:
         raise _err(path, f"unknown contour format {path.suffix or '(no extension)'!r}, "
                          f"expected one of {', '.join(_SUFFIXES)}")
-    return Contour(name, pts, closed, sheet_mm, source=str(path))
+    return Contour(check_name(path, name), pts, closed, sheet_mm, source=str(path))
 
 
 def _testbed_contour(name: str, sheet_mm: tuple[float, float]) -> Contour:
@@ -69,6 +71,24 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _finite(v) -> bool:
+    try:
+        return math.isfinite(v)
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
+def check_name(path: Path | str, name: str) -> str:
+    """A contour's name, which names folders (a reproduction's contours/NAME) and is printed:
+    printable text that is a plain file name."""
+    if not (name.strip() and name.isprintable() and name not in (".", "..") and
+            not set(name) & set("/\\") and len(name.encode()) <= MAX_NAME_BYTES):
+        raise _err(path, f"the contour's name {json.dumps(name)[:60]} cannot name a folder: "
+                         f"give printable text of at most {MAX_NAME_BYTES} bytes, without / "
+                         "or \\, not . or ..")
+    return name
+
+
 def _read_json(path: Path) -> tuple[str, bool, np.ndarray]:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -76,6 +96,8 @@ def _read_json(path: Path) -> tuple[str, bool, np.ndarray]:
         raise _err(path, f"not a text file ({e.reason})") from None
     except json.JSONDecodeError as e:
         raise _err(path, f"not valid JSON (line {e.lineno} column {e.colno}: {e.msg})") from None
+    except ValueError:  # an integer of more digits than Python converts
+        raise _err(path, "not valid JSON (a number with too many digits)") from None
     except (OSError, RecursionError) as e:
         raise _err(path, f"cannot read the file ({e})") from None
     if not isinstance(data, dict):
@@ -96,8 +118,9 @@ def _read_json(path: Path) -> tuple[str, bool, np.ndarray]:
         if not (isinstance(p, list) and len(p) == 2 and all(map(_is_number, p))):
             raise _err(path, f"point {k} must be a pair of numbers [x_mm, y_mm], "
                              f"got {json.dumps(p)}")
-        if not all(map(math.isfinite, p)):
-            raise _err(path, f"point {k} is not finite (NaN or infinity): {p}")
+        if not all(map(_finite, p)):
+            raise _err(path, f"point {k} is not finite (NaN, infinity or a number too large): "
+                             f"{json.dumps(p)[:80]}")
     if len(raw) < 2:
         raise _err(path, f"a contour needs at least 2 points, got {len(raw)}")
     pts = np.array(raw, dtype=float)
@@ -130,7 +153,11 @@ def _read_npz(path: Path, sheet_mm: tuple[float, float]) -> tuple[str, bool, np.
     if not np.all(np.isfinite(grid)):
         raise _err(path, "'points' contain NaN or infinite values")
     closed = bool(np.array_equal(grid[0], grid[-1]))
-    return path.stem, closed, grid * np.divide(sheet_mm, BERKELEY_GRID_MAX)
+    with np.errstate(over="ignore"):
+        pts = grid * np.divide(sheet_mm, BERKELEY_GRID_MAX)
+    if not np.all(np.isfinite(pts)):
+        raise _err(path, f"'points' lie far outside the 0..{BERKELEY_GRID_MAX:g} design grid")
+    return path.stem, closed, pts
 
 
 def save_contour_json(contour: Contour, path: str | Path) -> Path:
