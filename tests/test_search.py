@@ -115,11 +115,25 @@ def finish(p) -> dict:
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    return finish(search(tmp_path_factory.mktemp("ref") / "run"))
+def reference_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("ref") / "run"
+    return run, finish(search(run))
 
 
-def test_killed_search_resumes_without_retraining(tmp_path, reference):
+@pytest.fixture(scope="module")
+def reference(reference_run):
+    return reference_run[1]
+
+
+def candidate_scores(run) -> dict:
+    return {f.parent.name: json.loads(f.read_text())["score_mm2"]
+            for f in run.glob("candidates/*/result.json")}
+
+
+def test_killed_search_resumes_without_retraining(tmp_path, reference_run):
+    """A killed search keeps its finished candidates and ends exactly where an uninterrupted
+    one does: candidates cut off mid-training resume to the same policy (exact resume)."""
+    reference = reference_run[1]
     run = tmp_path / "run"
     p = search(run)
     t0 = time.time()
@@ -135,6 +149,7 @@ def test_killed_search_resumes_without_retraining(tmp_path, reference):
     assert all(f.stat().st_mtime_ns == t for f, t in done.items())  # not retrained
     for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
         assert sel[k] == reference[k]
+    assert candidate_scores(run) == candidate_scores(reference_run[0])
 
 
 CLUSTER = """
@@ -170,6 +185,7 @@ def test_ray_two_node_cluster_selects_the_same_as_the_process_pool(tmp_path, ref
     assert sel["nodes"] == 2
     for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
         assert sel[k] == reference[k]
+    assert candidate_scores(run) == candidate_scores(reference_run[0])
 
 
 def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
@@ -177,5 +193,6 @@ def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
     sel = finish(search(tmp_path / "run", workers=2, executor="ray"))
     for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
         assert sel[k] == reference[k]
+    assert candidate_scores(run) == candidate_scores(reference_run[0])
     pool = finish(search(tmp_path / "pool", workers=2, executor="local"))
     assert pool["pinch_points"] == reference["pinch_points"]
