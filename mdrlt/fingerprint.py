@@ -8,7 +8,10 @@ import hashlib
 from pathlib import Path
 
 _PACKAGE = Path(__file__).resolve().parent
-_PHYSICS = ("config.py", "episode.py", "scoring.py", "contours/*.py", "sim/*.py")
+#: what decides a simulated cut of given contour points (cache keys hold the points, so the
+#: file readers and the testbed's definitions are not part of it)
+_PHYSICS = ("config.py", "episode.py", "scoring.py", "contours/contour.py",
+            "contours/segments.py", "sim/*.py")
 
 
 @functools.lru_cache(maxsize=1)

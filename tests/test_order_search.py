@@ -1,6 +1,8 @@
 """The scalable cutting-order search: exact branching of a simulated prefix, the beam search
 against the exhaustive one, its cost estimate, and cache keys that keep the kinds apart."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -110,3 +112,19 @@ def test_a_search_says_what_it_will_simulate_unless_quiet(capsys):
     assert "(exhaustive: 12)" in err
     choose_order(c, SMALL, search="beam", quiet=True, cache=False)
     assert capsys.readouterr().err == ""
+
+
+def test_code_fingerprint_changes_with_the_physics_not_with_the_file_readers(tmp_path,
+                                                                             monkeypatch):
+    import shutil
+
+    from mdrlt import fingerprint
+    pkg = tmp_path / "mdrlt"
+    shutil.copytree(Path(fingerprint.__file__).parent, pkg,
+                    ignore=shutil.ignore_patterns("__pycache__", "*.zip"))
+    monkeypatch.setattr(fingerprint, "_PACKAGE", pkg)
+    before = fingerprint.code_fingerprint.__wrapped__()
+    (pkg / "contours" / "io.py").write_text("# another reader\n")
+    assert fingerprint.code_fingerprint.__wrapped__() == before
+    (pkg / "sim" / "sheet.py").write_text("# other physics\n")
+    assert fingerprint.code_fingerprint.__wrapped__() != before

@@ -135,3 +135,4 @@ def test_blade_frame_offsets_point_away_from_the_blade():
     np.testing.assert_allclose(moved, away / np.linalg.norm(away) * TARGETS.move_mm, atol=1e-9)
     with pytest.raises(Exception, match="offset_frame"):
         PatternCuttingEnv(LINE, **vars(replace(SITE, offset_frame="polar")))
+
