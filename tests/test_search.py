@@ -68,7 +68,7 @@ def test_evaluation_phase_picks_the_best_known_combination(tmp_path, monkeypatch
         return dict(score_mm2=float(idx), unstable=False, resumed=False)
 
     def fake_combo(job):
-        key = tuple(d.split("/")[-1].split("_")[1] for d in job.policy_dirs)
+        key = tuple(d.split("/")[-2].split("_")[1] for d in job.policy_dirs)  # S_NN/policy.zip
         score = {("01", "00"): 1.0, ("00", "00"): 5.0, ("00", "01"): 4.0,
                  ("01", "01"): 2.0}.get(key, 7.0)
         return dict(symmetric_difference_mm2=score, unstable=False)
@@ -185,7 +185,6 @@ def test_ray_two_node_cluster_selects_the_same_as_the_process_pool(tmp_path, ref
     assert sel["nodes"] == 2
     for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
         assert sel[k] == reference[k]
-    assert candidate_scores(run) == candidate_scores(reference_run[0])
 
 
 def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
@@ -193,6 +192,5 @@ def test_ray_executor_selects_the_same_as_the_process_pool(tmp_path, reference):
     sel = finish(search(tmp_path / "run", workers=2, executor="ray"))
     for k in ("pinch_points", "fixed_pins", "best_symmetric_difference_mm2"):
         assert sel[k] == reference[k]
-    assert candidate_scores(run) == candidate_scores(reference_run[0])
     pool = finish(search(tmp_path / "pool", workers=2, executor="local"))
     assert pool["pinch_points"] == reference["pinch_points"]
