@@ -459,9 +459,9 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--variant", default=LEARNED[-1], choices=LEARNED,
                     help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
     se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
-                    help="quick: small, for trying and CI; default: the best measured; "
-                    "shared: candidates scored by the shared pinch-conditioned policy; paper: "
-                    "the seed's settings")
+                    help="quick: small, for trying and CI; shared (default): candidates "
+                    "scored by the shared pinch-conditioned policy, the best fine-tuned; "
+                    "trained: one policy trained per candidate; paper: the seed's settings")
     se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     se.add_argument("--executor", default="local", choices=["local", "ray"])
     se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")

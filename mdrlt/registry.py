@@ -73,20 +73,21 @@ PROFILES = {
     # minutes on 2 cores: a few candidates, brief training from a hold-still mean
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
                            max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
-    # the best measured settings (docs/learning.md) at the seed's 10,000 steps per policy:
-    # continuous target offsets (+-8 mm) from a hold-still mean
-    "default": SearchProfile(m_two=4, m_more=3, sdrlt_candidates=6, iterations=20, batch=500,
-                             max_combinations=24, discrete=False, offset_mm=8.0,
-                             log_std_init=-1.5),
-    # the seed's candidate counts, every candidate scored by the shared pinch-conditioned
-    # policy (mdrlt.shared: target offsets +-8 mm), the best of each stroke fine-tuned for
-    # 2,000 steps; ~10x less training than "default" (docs/learning.md: not yet as good)
+    # the default (docs/learning.md): the seed's candidate counts, every candidate scored by
+    # the shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of
+    # each stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six
+    # methods, 10 trials) took 35 minutes on 2 cores
     "shared": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=4, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-1.5, policy="shared", finalists=1),
+    # one policy trained from scratch per candidate (the previous default): target offsets,
+    # 20 x 500 = 10,000 steps each from a hold-still mean, few candidates; ~25x the training
+    "trained": SearchProfile(m_two=4, m_more=3, sdrlt_candidates=6, iterations=20, batch=500,
+                             max_combinations=24, discrete=False, offset_mm=8.0,
+                             log_std_init=-1.5),
     # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
-DEFAULT_PROFILE = "default"
+DEFAULT_PROFILE = "shared"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, default=10, shared=10, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, shared=10, trained=10, paper=30)

@@ -50,7 +50,9 @@ def command(folder: Path) -> str:
     s = json.loads((folder / "summary.json").read_text())
     st, names = s["settings"], list(s["contours"])
     testbed = [chr(c) for c in range(ord("A"), ord("O"))]
-    contours = "testbed" if names == testbed else " ".join(names)
+    anchors = len(names) == 14 and all(n.startswith("pts_") for n in names)
+    contours = "testbed" if names == testbed else \
+        "../shared/anchor-contours" if anchors else " ".join(names)
     return (f"mdrlt reproduce --contours {contours} --profile {st['profile']} "
             f"--trials {st['trials']} --seed {st['seed']} --out {folder}")
 

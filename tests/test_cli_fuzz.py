@@ -32,6 +32,7 @@ import numpy as np
 import pytest
 
 from mdrlt.cli import RANGES, build_parser
+from mdrlt.registry import DEFAULT_PROFILE, PROFILES
 
 SEED = int(os.environ.get("MDRLT_FUZZ_SEED", 14))
 DEFAULT_CASES = int(os.environ.get("MDRLT_FUZZ_CASES", 100))
@@ -41,7 +42,7 @@ POOL = 2
 ROOT = os.geteuid() == 0  # root reads unreadable files and writes in read-only folders
 #: the existing run directory's settings (aimed at with other ones)
 RUN_ARGV = ["reproduce", "--contours", "H", "--methods", "ntb", "--trials", "1", "--json"]
-RUN_SETTINGS = dict(trials=1, seed=0, profile="default")
+RUN_SETTINGS = dict(trials=1, seed=0, profile=DEFAULT_PROFILE)
 
 
 @dataclass
@@ -590,7 +591,7 @@ def run_case(files: Files, rng, run: str) -> Case:
     s = dict(RUN_SETTINGS)
     while s == RUN_SETTINGS:
         s = dict(trials=rng.choice([1, 2, 3]), seed=rng.choice([0, 1, 7]),
-                 profile=rng.choice(["quick", "default", "paper"]))
+                 profile=rng.choice(list(PROFILES)))
     target = rng.choice([run, run + "/", run + "/.", str(files.root.parent / run),
                          run + "/contours/..", "./" + run])
     how = rng.choice(["reproduce", "reproduce", "reproduce", "train", "search", "outputs",
