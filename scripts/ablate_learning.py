@@ -122,6 +122,33 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def per_shape(rows: list[dict], row: str) -> str:
+    """One row's table, shape by shape: SFP (mean ± trial std), the policies' mean over seeds,
+    the ratio, each seed's ratio; then how many shapes are better and which are worse by more
+    than SFP's trial spread."""
+    rows = [r for r in rows if r["row"] == row]
+    shapes = list(dict.fromkeys(r["contour"] for r in rows))
+    lines = ["| shape | closed | SFP mm² (± std) | policy, most likely (mean over seeds) | ratio | "
+             "per seed |", "| --- | --- | --- | --- | --- | --- |"]
+    better, worse, ratios = 0, [], []
+    for c in shapes:
+        rs = sorted((r for r in rows if r["contour"] == c), key=lambda r: r["seed"])
+        sfp, std = rs[0]["sfp_mm2"], rs[0]["sfp_std"]
+        ml = float(np.mean([r["most_likely_mm2"] for r in rs]))
+        ratios.append(ml / sfp)
+        better += ml < sfp
+        if ml - sfp > std:
+            worse.append(c)
+        lines.append(f"| {c} | {'yes' if rs[0]['closed'] else 'no'} | {sfp:.1f} ± {std:.1f} | "
+                     f"{ml:.1f} | {ml / sfp:.3f} | "
+                     + " / ".join(f"{r['most_likely_mm2'] / sfp:.2f}" for r in rs) + " |")
+    pol = sum(r["most_likely_mm2"] < r["sfp_mm2"] for r in rows)
+    lines += ["", f"Better than holding still on {better} of {len(shapes)} shapes ({pol} of "
+              f"{len(rows)} policies), mean ratio {np.mean(ratios):.3f}; worse by more than "
+              f"SFP's trial spread on {len(worse)}: {', '.join(worse) or 'none'}."]
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", nargs="+", choices=list(ROWS),
@@ -135,12 +162,18 @@ def main():
     ap.add_argument("--iterations", type=int, default=None, help="override (smoke tests)")
     ap.add_argument("--markdown", nargs="+", type=Path, default=None,
                     help="only print the markdown table of these JSON-lines files")
+    ap.add_argument("--per-shape", metavar="ROW",
+                    help="with --markdown: ROW's table shape by shape (seeds averaged)")
+    ap.add_argument("--anchors-only", action="store_true",
+                    help="with --markdown: only the Berkeley anchor shapes (pts_*)")
     ap.add_argument("--out", type=Path, default=Path("runs/ablation/rows.jsonl"))
     ap.add_argument("--runs", type=Path, default=Path("runs/ablation"))
     args = ap.parse_args()
     if args.markdown:
         rows = [json.loads(line)["row"] for p in args.markdown for line in p.read_text().splitlines()]
-        print(markdown([r for r in rows if not args.rows or r["row"] in args.rows]))
+        rows = [r for r in rows if not args.anchors_only or r["contour"].startswith("pts_")]
+        print(per_shape(rows, args.per_shape) if args.per_shape else
+              markdown([r for r in rows if not args.rows or r["row"] in args.rows]))
         return
     cfg = Config()
     settings = dict(config=cfg.to_dict(), candidates=args.candidates, trials=args.trials,
