@@ -70,8 +70,9 @@ class SearchProfile:
 
 
 PROFILES = {
-    # minutes on 2 cores: a few candidates, brief training from a hold-still mean
-    "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=2, batch=120,
+    # minutes on 2 cores: a few candidates (SDRLT as many as SFP and STP), brief training from
+    # a hold-still mean
+    "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=4, iterations=2, batch=120,
                            max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
     # the default (docs/learning.md): the seed's candidate counts, every candidate scored by
     # the shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of
