@@ -24,17 +24,33 @@ from mdrlt.shared import PRETRAINED, pretraining_pool
 from mdrlt.train import TrainConfig, sha256, train_policy
 
 
+def _at_least(lo: int):
+    def check(text: str) -> int:
+        v = int(text)
+        if v < lo:
+            raise argparse.ArgumentTypeError(f"must be at least {lo}, got {v}")
+        return v
+    return check
+
+
+def _positive(text: str) -> float:
+    v = float(text)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return v
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--contours", nargs="+", default=list(testbed_names()))
-    ap.add_argument("--whole", type=int, default=2, help="SDRLT-like pinch points per contour")
-    ap.add_argument("--per-segment", type=int, default=1,
+    ap.add_argument("--whole", type=_at_least(0), default=2, help="SDRLT-like pinch points per contour")
+    ap.add_argument("--per-segment", type=_at_least(0), default=1,
                     help="MDRLT-like pinch points per segment (with and without fixed pins)")
-    ap.add_argument("--iterations", type=int, default=150)
-    ap.add_argument("--batch", type=int, default=2000)
-    ap.add_argument("--step-size", type=float, default=0.01)
+    ap.add_argument("--iterations", type=_at_least(1), default=150)
+    ap.add_argument("--batch", type=_at_least(1), default=2000)
+    ap.add_argument("--step-size", type=_positive, default=0.01)
     ap.add_argument("--log-std-init", type=float, default=-1.5)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=_at_least(0), default=0)
     ap.add_argument("--out", default="runs/shared")
     ap.add_argument("--ship", action="store_true", help="copy the policy into the package")
     args = ap.parse_args()

@@ -1,13 +1,13 @@
 """Exact resume of training, and the pieces of the shared (pinch-conditioned) policy: the
 site observation, the task pool, fine-tuning from given weights."""
 
-import shutil
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from mdrlt.envs.pool import MIN_SCALE_MM2, TaskPool, TaskPoolEnv
+from mdrlt.errors import MdrltError
 from mdrlt.train import TrainConfig, load_policy, train_policy
 from tests.test_learning import LINE, PINCH, TARGETS
 
@@ -77,9 +77,8 @@ def test_fine_tuning_starts_from_the_given_weights(tmp_path):
     start = train_policy(pool, None, zero, tmp_path / "start", quiet=True, init_policy=base)
     assert start["iterations"] == 0
     assert_same_weights(base, tmp_path / "start")
-    with pytest.raises(Exception, match="refuse|other settings|differ"):
-        train_policy(pool, None, zero, tmp_path / "start", quiet=True)  # no init: other run
-    shutil.rmtree(tmp_path / "start")
+    with pytest.raises(MdrltError, match="init_policy_sha256"):  # other starting weights
+        train_policy(pool, None, zero, tmp_path / "start", quiet=True)
 
 
 @pytest.fixture(scope="module")

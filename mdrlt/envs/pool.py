@@ -55,15 +55,20 @@ class TaskPoolEnv(gymnasium.Env):
             self._envs[i] = env
         return self._envs[i]
 
-    def hold_still_score(self, i: int) -> float:
-        """Task i's score (mm²) when the gripper holds still (its nominal episode)."""
+    def score(self, i: int, act=None) -> float:
+        """Task i's score (mm²) over one episode (seed 0) where `act(obs)` picks the actions;
+        None holds the gripper still (action 0)."""
         env = self._env(i)
-        env.reset(seed=0)
+        obs, _ = env.reset(seed=0)
         hold = np.zeros(env.action_space.shape) if env.action_space.shape else 0
         done, info = False, {}
         while not done:
-            _, _, done, _, info = env.step(hold)
+            obs, _, done, _, info = env.step(hold if act is None else act(obs))
         return float(info["score_mm2"])
+
+    def hold_still_score(self, i: int) -> float:
+        """Task i's score (mm²) when the gripper holds still (its nominal episode)."""
+        return self.score(i)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
