@@ -77,7 +77,7 @@ PROFILES = {
     # the default (docs/learning.md): the seed's candidate counts, every candidate scored by
     # the shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of
     # each stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six
-    # methods, 10 trials) took 35 minutes on 2 cores
+    # methods, 10 trials) took about 34 minutes on 2 cores
     "shared": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=4, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-1.5, policy="shared", finalists=1),
