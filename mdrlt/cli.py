@@ -247,11 +247,10 @@ def _render(contour, method, out_path, plan=None, args=None, seed=0, camera="top
     controller = None
     config = _config(args)
     if method in LEARNED:
-        from mdrlt.search.jobs import LearnedController
+        from mdrlt.search.jobs import LearnedController, load_policies
         from mdrlt.search.multipoint import load_run
-        from mdrlt.train import load_policy
         plan, tasks, dirs = load_run(contour, args.run, method, config)
-        controller = LearnedController(tasks, [load_policy(d) for d in dirs])
+        controller = LearnedController(tasks, load_policies(dirs))
     info = render_method(contour, method, out_path, camera=camera, fps=fps,
                          size=parse_size(size), seed=seed, config=config, plan=plan,
                          controller=controller)

@@ -46,19 +46,29 @@ class SearchProfile:
     discrete: bool = True  #: 5-way moves (the seed), or continuous target offsets
     offset_mm: float = 0.0  #: continuous: target offsets span +-offset_mm (`TensionTaskConfig`)
     log_std_init: float = 0.0  #: continuous: initial log std of the Gaussian policy
-    #: "train": one TRPO policy per candidate from scratch (the seed); "shared": every
+    #: "train": a TRPO policy from scratch, for every candidate (the seed; finalists 0) or,
+    #: with finalists > 0, every candidate is scored holding still (where a policy from
+    #: scratch starts) and only the best `finalists` of each stroke train; "shared": every
     #: candidate is scored with the shared pinch-conditioned policy (`mdrlt.shared`, which
     #: fixes the action model: target offsets +-8 mm), and only the best `finalists` of each
     #: stroke are fine-tuned from it, `iterations` x `batch` steps each
     policy: str = "train"
     finalists: int = 0
     shared_policy: str = ""  #: "shared": the policy file; "" = the shipped one
+    #: which checkpoint a trained policy keeps (`TrainConfig.keep`): "last", or "best" on the
+    #: nominal episode, from the untrained start on
+    keep: str = "last"
+    #: continuous: state-dependent exploration (`TrainConfig.use_sde`), redrawn every
+    #: `sde_sample_freq` steps
+    use_sde: bool = False
+    sde_sample_freq: int = -1
+    still_start: bool = False  #: continuous: the policy's mean starts exactly at holding still
 
     def policies_trained(self, method: str, n_segments: int) -> int:
         """TRPO runs of one search (from scratch, or fine-tunes of the shared policy)."""
         per_stroke = self.candidates(method, n_segments)
         strokes = 1 if method == "sdrlt" else n_segments
-        if self.policy == "shared":
+        if self.policy == "shared" or self.finalists:
             per_stroke = min(per_stroke, self.finalists)
         return per_stroke * strokes
 
@@ -74,10 +84,18 @@ PROFILES = {
     # a hold-still mean
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=4, iterations=2, batch=120,
                            max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
-    # the default (docs/learning.md): the seed's candidate counts, every candidate scored by
-    # the shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of
-    # each stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six
-    # methods, 10 trials) took about 34 minutes on 2 cores
+    # the default (docs/learning.md): the seed's candidate counts, every candidate scored
+    # holding still (where every policy starts), and a policy trained for the best of each
+    # stroke: target offsets +-8 mm from an exactly-still mean, state-dependent exploration,
+    # 10 x 500 steps, keeping the checkpoint that cuts the nominal sheet best
+    "ranked": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10, batch=500,
+                            max_combinations=16, discrete=False, offset_mm=8.0,
+                            log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
+                            still_start=True, finalists=1, keep="best"),
+    # the previous default: the seed's candidate counts, every candidate scored by the shared
+    # pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each stroke
+    # fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
+    # trials) took about 34 minutes on 2 cores
     "shared": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=4, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-1.5, policy="shared", finalists=1),
@@ -89,6 +107,6 @@ PROFILES = {
     # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
-DEFAULT_PROFILE = "shared"
+DEFAULT_PROFILE = "ranked"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, shared=10, trained=10, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, shared=10, trained=10, paper=30)

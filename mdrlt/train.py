@@ -17,10 +17,11 @@ from __future__ import annotations
 import csv
 import hashlib
 import os
+import shutil
 import signal
 import time
 import zipfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.registry import MOST_LIKELY_ACTION
-from mdrlt.rundir import claim, contour_settings, write_json as _write_json
+from mdrlt.rundir import claim, contour_settings, finished, write_json as _write_json
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,20 @@ class TrainConfig:
     stay_bias: float = 0.0
     #: continuous actions: initial log standard deviation of the Gaussian policy (SB3: 0)
     log_std_init: float = 0.0
+    #: continuous target offsets: start with the policy's mean exactly 0 (holding still;
+    #: SB3's initial output layer gives offsets of a few tenths of a mm)
+    still_start: bool = False
+    #: continuous actions: state-dependent exploration (gSDE): the noise is a function of the
+    #: observation, redrawn every `sde_sample_freq` steps (-1: once per batch), so that a
+    #: sample holds a consistent offset instead of jittering step by step
+    use_sde: bool = False
+    sde_sample_freq: int = -1
+    #: which weights `policy.zip` holds: "last" (the final iteration's) or "best": the
+    #: checkpoint, from the starting weights (iteration 0) on, whose most likely action scores
+    #: best on the task's nominal episode (one extra episode per iteration; selection on the
+    #: training sheet, never on evaluation trials). A start that holds still is then never
+    #: replaced by a policy that cuts worse on the nominal sheet.
+    keep: str = "last"
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
     vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
@@ -137,6 +152,10 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
     n_envs = max(1, cfg.n_envs)
     if cfg.batch % n_envs:
         raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
+    if cfg.keep not in KEEP:
+        raise MdrltError(f"keep {cfg.keep!r}: choose from {', '.join(KEEP)}")
+    if cfg.use_sde and task.discrete:
+        raise MdrltError("use_sde needs continuous actions (discrete=False)")
     claim({out: meta}, overwrite, name="config.json")
     if readable(out / "policy.zip") and _latest_checkpoint(out)[0] >= cfg.iterations:
         return _summary(out, resumed_from=cfg.iterations)
@@ -153,14 +172,22 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
             model = TRPO("MlpPolicy", venv, n_steps=cfg.batch // n_envs,
                          batch_size=cfg.batch, gamma=cfg.gamma,
                          gae_lambda=cfg.gae_lambda, target_kl=cfg.step_size, seed=cfg.seed,
+                         use_sde=cfg.use_sde, sde_sample_freq=cfg.sde_sample_freq,
                          policy_kwargs=dict(net_arch=list(cfg.net_arch),
                                             activation_fn=torch.nn.Tanh,
                                             **({} if task.discrete else
                                                dict(log_std_init=cfg.log_std_init))),
                          tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
             _bias_stay(model, task, cfg.stay_bias)
+            if cfg.still_start and not task.discrete:
+                with torch.no_grad():
+                    model.policy.action_net.weight.zero_()
+                    model.policy.action_net.bias.zero_()
             if init_policy is not None:
                 model.policy.load_state_dict(load_policy(init_policy).policy.state_dict())
+            if cfg.keep == "best":  # the start is a candidate too
+                _save_checkpoint(model, out, 0)
+        scorer = _NominalScorer(contour, task, out) if cfg.keep == "best" else None
 
         class Episodes(BaseCallback):
             def _on_step(self) -> bool:
@@ -177,23 +204,64 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
                         callback=Episodes(), tb_log_name="trpo", progress_bar=False)
             ret = float(np.mean([r for r, _ in rows])) if rows else float("nan")
             score = float(np.nanmean([s for _, s in rows])) if rows else float("nan")
-            _append_progress(out, dict(iteration=it, timesteps=int(model.num_timesteps),
-                                       mean_return=round(ret, 4), mean_score_mm2=round(score, 4),
-                                       episodes=len(rows), entropy=round(_entropy(model), 4),
-                                       wall_s=round(time.perf_counter() - t0, 3)))
-            tmp = out / "checkpoints" / f".iter_{it:04d}.tmp.zip"
-            tmp.parent.mkdir(exist_ok=True)
-            model.save(tmp)
-            os.replace(tmp, out / "checkpoints" / f"iter_{it:04d}.zip")
+            row = dict(iteration=it, timesteps=int(model.num_timesteps),
+                       mean_return=round(ret, 4), mean_score_mm2=round(score, 4),
+                       episodes=len(rows), entropy=round(_entropy(model), 4))
+            if scorer is not None:
+                row["nominal_score_mm2"] = round(scorer.score(it, model), 4)
+            _append_progress(out, dict(row, wall_s=round(time.perf_counter() - t0, 3)))
+            _save_checkpoint(model, out, it)
             bar.update()
             bar.set_postfix(score_mm2=f"{score:.1f}")
         tmp = out / ".policy.tmp.zip"
-        model.save(tmp)
+        if scorer is not None:
+            shutil.copyfile(out / "checkpoints" / f"iter_{scorer.best():04d}.zip", tmp)
+        else:
+            model.save(tmp)
         os.replace(tmp, out / "policy.zip")
     finally:
         bar.close()
         venv.close()
     return _summary(out, resumed_from=done)
+
+
+KEEP = ("last", "best")
+
+
+def _save_checkpoint(model, out: Path, it: int):
+    tmp = out / "checkpoints" / f".iter_{it:04d}.tmp.zip"
+    tmp.parent.mkdir(exist_ok=True)
+    model.save(tmp)
+    os.replace(tmp, out / "checkpoints" / f"iter_{it:04d}.zip")
+
+
+class _NominalScorer:
+    """`keep="best"`: the most likely action's score (mm²) on the training task's nominal
+    episode (a pool's: the mean over its tasks) per iteration, kept in
+    `nominal_scores.json` so that a resumed run chooses among all its checkpoints."""
+
+    def __init__(self, contour, task, out: Path):
+        tasks = contour.tasks if isinstance(contour, TaskPool) else ((contour, task),)
+        self.env = TaskPool(tuple((c, replace(t, config=t.config.nominal()))
+                                  for c, t in tasks), scale_rewards=False).make_env()
+        self.path = out / "nominal_scores.json"
+        self.scores = {int(k): v for k, v in (finished(self.path) or {}).items()}
+        for cp in sorted((out / "checkpoints").glob("iter_*.zip")):  # resumed: any unscored
+            if int(cp.stem.split("_")[1]) not in self.scores and readable(cp):
+                self.score(int(cp.stem.split("_")[1]), load_policy(cp))
+
+    def score(self, it: int, model) -> float:
+        """Iteration `it`'s score (computed with `model`, its weights, unless recorded)."""
+        if it not in self.scores:
+            act = lambda obs: model.predict(obs, deterministic=True)[0]  # noqa: E731
+            self.scores[it] = float(np.mean([self.env.score(i, act)
+                                             for i in range(len(self.env.tasks))]))
+            _write_json(self.path, {str(k): v for k, v in sorted(self.scores.items())})
+        return self.scores[it]
+
+    def best(self) -> int:
+        """The best iteration (the earliest on ties)."""
+        return min(sorted(self.scores), key=lambda k: self.scores[k])
 
 
 def _start_iteration(model, seed: int, it: int):

@@ -46,6 +46,18 @@ ROWS = {
                        dict(discrete=False, offset_mm=8.0), False),
     "target8_std0.08": (dict(log_std_init=-2.5), dict(discrete=False, offset_mm=8.0), False),
     "target8_varied": (dict(log_std_init=-1.5), dict(discrete=False, offset_mm=8.0), True),
+    # target8, keeping the checkpoint (iteration 0 = holding still) that cuts the nominal
+    # sheet best; its last checkpoint is target8's policy (the same training)
+    "target8_best": (dict(log_std_init=-1.5, keep="best"), dict(discrete=False, offset_mm=8.0),
+                     False),
+    # state-dependent exploration (gSDE): noise redrawn every 25 steps (a held, state-shaped
+    # offset rather than step-by-step jitter)
+    "target8_sde": (dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best"),
+                    dict(discrete=False, offset_mm=8.0), False),
+    # the default profile's training ("ranked"): target8_sde from an exactly-still mean,
+    # 10 x 500 steps
+    "ranked": (dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best",
+                    still_start=True, iterations=10), dict(discrete=False, offset_mm=8.0), False),
 }
 
 
@@ -68,11 +80,16 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
         tcfg = replace(tcfg, iterations=args.iterations)
     out = args.runs / row / c.name / f"seed{seed}"
     train_policy(c, task, tcfg, out, quiet=True)
-    policy = load_policy(out)
     ev_task = replace(task, config=cfg)
+    modes = [("most_likely", out, True)] + ([] if args.most_likely_only else
+                                            [("sampled", out, False)])
+    if tcfg.keep == "best":  # the last checkpoint too (the same training's "last" policy)
+        modes.append(("last_most_likely", out / "checkpoints" / f"iter_{tcfg.iterations:04d}.zip",
+                      True))
     scores = {}
-    for mode, det in (("sampled", False), ("most_likely", True)):
-        res = evaluate_policy(policy, c, ev_task, args.trials, args.seed, deterministic=det)
+    for mode, path, det in modes:
+        res = evaluate_policy(load_policy(path), c, ev_task, args.trials, args.seed,
+                              deterministic=det)
         scores[mode] = [r.symmetric_difference_mm2 for r in res]
     prog = read_progress(out)
     return dict(shape=f"{row}/{c.name}/{seed}", row=row, contour=c.name, closed=c.closed,
@@ -81,6 +98,8 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
                 **{f"{m}_mm2": round(float(np.mean(v)), 3) for m, v in scores.items()},
                 **{f"{m}_std": round(float(np.std(v)), 3) for m, v in scores.items()},
                 entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
+                nominal_mm2=[float(r["nominal_score_mm2"]) for r in prog
+                             if r.get("nominal_score_mm2")],
                 train_wall_s=round(sum(float(r["wall_s"]) for r in prog), 1))
 
 
@@ -89,7 +108,9 @@ def summarize(rows: list[dict]) -> dict:
     for name in dict.fromkeys(r["row"] for r in rows):
         rs = [r for r in rows if r["row"] == name]
         s = {}
-        for mode in ("sampled", "most_likely"):
+        for mode in ("sampled", "most_likely", "last_most_likely"):
+            if any(f"{mode}_mm2" not in r for r in rs):
+                continue
             ratio = [r[f"{mode}_mm2"] / r["sfp_mm2"] for r in rs]
             per_shape = {}
             for r in rs:
@@ -115,14 +136,14 @@ def markdown(rows: list[dict]) -> str:
         for c in shapes:
             rs = [r for r in rows if r["row"] == name and r["contour"] == c]
             cells.append(" / ".join(f"{r['most_likely_mm2'] / r['sfp_mm2']:.2f}" for r in rs) or "–")
-        ml, sm = s["most_likely"], s["sampled"]
+        ml, sm = s["most_likely"], s.get("sampled", dict(mean_ratio_to_sfp="–"))
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {ml['mean_ratio_to_sfp']} | "
                      f"{ml['policies_better']}/{ml['policies']} | {sm['mean_ratio_to_sfp']} | "
                      f"{s['final_entropy']} |")
     return "\n".join(lines)
 
 
-def per_shape(rows: list[dict], row: str) -> str:
+def per_shape(rows: list[dict], row: str, mode: str = "most_likely") -> str:
     """One row's table, shape by shape: SFP (mean ± trial std), the policies' mean over seeds,
     the ratio, each seed's ratio; then how many shapes are better and which are worse by more
     than SFP's trial spread."""
@@ -134,15 +155,15 @@ def per_shape(rows: list[dict], row: str) -> str:
     for c in shapes:
         rs = sorted((r for r in rows if r["contour"] == c), key=lambda r: r["seed"])
         sfp, std = rs[0]["sfp_mm2"], rs[0]["sfp_std"]
-        ml = float(np.mean([r["most_likely_mm2"] for r in rs]))
+        ml = float(np.mean([r[f"{mode}_mm2"] for r in rs]))
         ratios.append(ml / sfp)
         better += ml < sfp
         if ml - sfp > std:
             worse.append(c)
         lines.append(f"| {c} | {'yes' if rs[0]['closed'] else 'no'} | {sfp:.1f} ± {std:.1f} | "
                      f"{ml:.1f} | {ml / sfp:.3f} | "
-                     + " / ".join(f"{r['most_likely_mm2'] / sfp:.2f}" for r in rs) + " |")
-    pol = sum(r["most_likely_mm2"] < r["sfp_mm2"] for r in rows)
+                     + " / ".join(f"{r[f'{mode}_mm2'] / sfp:.2f}" for r in rs) + " |")
+    pol = sum(r[f"{mode}_mm2"] < r["sfp_mm2"] for r in rows)
     lines += ["", f"Better than holding still on {better} of {len(shapes)} shapes ({pol} of "
               f"{len(rows)} policies), mean ratio {np.mean(ratios):.3f}; worse by more than "
               f"SFP's trial spread on {len(worse)}: {', '.join(worse) or 'none'}."]
@@ -164,15 +185,21 @@ def main():
                     help="only print the markdown table of these JSON-lines files")
     ap.add_argument("--per-shape", metavar="ROW",
                     help="with --markdown: ROW's table shape by shape (seeds averaged)")
+    ap.add_argument("--mode", default="most_likely",
+                    choices=["most_likely", "sampled", "last_most_likely"],
+                    help="with --per-shape: which evaluation (last_most_likely: the last "
+                         "checkpoint of a keep-best row)")
     ap.add_argument("--anchors-only", action="store_true",
                     help="with --markdown: only the Berkeley anchor shapes (pts_*)")
+    ap.add_argument("--most-likely-only", action="store_true",
+                    help="skip the evaluation with sampled actions")
     ap.add_argument("--out", type=Path, default=Path("runs/ablation/rows.jsonl"))
     ap.add_argument("--runs", type=Path, default=Path("runs/ablation"))
     args = ap.parse_args()
     if args.markdown:
         rows = [json.loads(line)["row"] for p in args.markdown for line in p.read_text().splitlines()]
         rows = [r for r in rows if not args.anchors_only or r["contour"].startswith("pts_")]
-        print(per_shape(rows, args.per_shape) if args.per_shape else
+        print(per_shape(rows, args.per_shape, args.mode) if args.per_shape else
               markdown([r for r in rows if not args.rows or r["row"] in args.rows]))
         return
     cfg = Config()

@@ -26,7 +26,8 @@ def nominal(config: Config) -> Config:
 @dataclass(frozen=True)
 class CandidateJob:
     """One candidate pinch point: train its policy (`train`; from `init_policy`'s weights if
-    given, else from scratch) or, with `train` None, score `init_policy` as it is."""
+    given, else from scratch) or, with `train` None, score `init_policy` as it is (None:
+    holding still, where every policy trained from scratch starts)."""
 
     contour: Contour
     task: TensionTaskConfig
@@ -37,10 +38,16 @@ class CandidateJob:
     init_policy: str | None = None
 
     @property
-    def policy(self) -> Path:
-        """Where the candidate's policy is (or will be)."""
-        return Path(self.out_dir) / "policy.zip" if self.train is not None else \
-            Path(self.init_policy)
+    def policy(self) -> Path | None:
+        """Where the candidate's policy is (or will be); None: it holds still."""
+        if self.train is not None:
+            return Path(self.out_dir) / "policy.zip"
+        return None if self.init_policy is None else Path(self.init_policy)
+
+
+def load_policies(paths) -> list:
+    """The policies at `paths` (None: holding still, no policy)."""
+    return [None if p is None else load_policy(p) for p in paths]
 
 
 def run_candidate(job: CandidateJob) -> dict:
@@ -50,7 +57,7 @@ def run_candidate(job: CandidateJob) -> dict:
     candidate's hold-still score, like the shared policy's pretraining (`TaskPool`)."""
     out = Path(job.out_dir)
     done = out / "result.json"
-    if (res := finished(done)) is not None and readable(job.policy):
+    if (res := finished(done)) is not None and (job.policy is None or readable(job.policy)):
         return {**res, "resumed": True}
     summary = None
     out.mkdir(parents=True, exist_ok=True)
@@ -62,7 +69,7 @@ def run_candidate(job: CandidateJob) -> dict:
     ep = _episode(job.contour, task, job.seed, 0)
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
-    policy = load_policy(job.policy)
+    policy, = load_policies([job.policy])
     policies = [policy if t is not None else None for t in tasks]
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
@@ -125,11 +132,11 @@ def run_policies(episode: Episode, tasks: list, policies: list, until: int | Non
 
 @dataclass(frozen=True)
 class ComboJob:
-    """Cut the whole contour with one trained candidate per stroke (nominal episode)."""
+    """Cut the whole contour with one candidate per stroke (nominal episode)."""
 
     contour: Contour
     tasks: tuple  # TensionTaskConfig per stroke (segment = stroke)
-    policy_dirs: tuple  # run directory per stroke
+    policy_dirs: tuple  # policy per stroke (a run directory or file; None: hold still)
     seed: int
     out_path: str
 
@@ -140,7 +147,7 @@ def score_combination(job: ComboJob) -> dict:
         return res
     tasks = [replace(t, config=nominal(t.config)) for t in job.tasks]
     ep = _episode(job.contour, tasks[0], job.seed, 0, [t.pinch_mm for t in tasks])
-    r = run_policies(ep, tasks, [load_policy(d) for d in job.policy_dirs])
+    r = run_policies(ep, tasks, load_policies(job.policy_dirs))
     res = dict(pinch_points=[list(t.pinch_mm) for t in tasks],
                symmetric_difference_mm2=r.symmetric_difference_mm2, unstable=r.unstable)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -151,7 +158,7 @@ def score_combination(job: ComboJob) -> dict:
 def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
                  seed: int) -> list[EpisodeResult]:
     """Cut `trials` varied episodes (trial t replays the baselines' trial t)."""
-    policies = [load_policy(d) for d in policy_dirs]
+    policies = load_policies(policy_dirs)
     out = []
     for t in range(trials):
         ep = _episode(contour, tasks[0], seed, t, [x.pinch_mm for x in tasks])
@@ -160,4 +167,4 @@ def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
 
 
 __all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",
-           "run_candidate", "run_policies", "score_combination"]
+           "load_policies", "run_candidate", "run_policies", "score_combination"]

@@ -139,27 +139,33 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
 
     train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed,
                         step_size=prof.step_size, stay_bias=prof.stay_bias,
-                        log_std_init=prof.log_std_init)
+                        log_std_init=prof.log_std_init, keep=prof.keep, use_sde=prof.use_sde,
+                        sde_sample_freq=prof.sde_sample_freq, still_start=prof.still_start)
     whole = variant == "sdrlt"
     if shared is not None:  # the run directory keeps the policy its candidates were scored by
         if not (out / SHARED_COPY).is_file() or sha256(out / SHARED_COPY) != sha256(shared):
             shutil.copyfile(shared, out / SHARED_COPY)
     # policies train on the nominal sheet (like the seed's deterministic simulator); the
     # trials that evaluate them vary it
+    # every candidate trains its own policy (the seed), or is scored by the shared policy or by
+    # holding still (finalists > 0), and only the best `finalists` of each stroke train
+    ranked = shared is not None or prof.finalists > 0
     jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, nominal(config)),
-                         None if shared else train, str(out / "candidates" / f"{k}_{i:02d}"),
+                         None if ranked else train, str(out / "candidates" / f"{k}_{i:02d}"),
                          seed, i, None if shared is None else str(out / SHARED_COPY))
             for k, stroke in enumerate(manifest["candidates"]) for i, p in enumerate(stroke)]
-    what = "candidates (shared policy)" if shared else "candidates"
+    what = ("candidates (shared policy)" if shared else
+            "candidates (holding still)" if ranked else "candidates")
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
                        f"{contour.name}: {variant} {what}", quiet)
     per_stroke = [[(j, r) for j, r in zip(jobs, results) if j.out_dir.split("/")[-1]
                    .startswith(f"{k}_")] for k in range(len(manifest["candidates"]))]
-    trained = 0 if shared else len(jobs)
-    if shared is not None and prof.finalists > 0:
-        per_stroke, trained = _fine_tune(per_stroke, prof.finalists, train, executor, workers,
-                                         ray_address, f"{contour.name}: {variant} fine-tuning",
-                                         quiet)
+    trained = 0 if ranked else len(jobs)
+    if ranked and prof.finalists > 0:
+        per_stroke, trained = _train_finalists(
+            per_stroke, prof.finalists, train, executor, workers, ray_address,
+            f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
+            quiet)
 
     if whole:  # each candidate was already scored on the whole contour
         ok = [(j, r) for j, r in per_stroke[0] if not r["unstable"]] or per_stroke[0]
@@ -176,7 +182,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
             js = [per_stroke[k][i][0] for k, i in enumerate(pick)]
             key = "-".join(f"{i:02d}" for i in pick)
             combo_jobs.append((js, ComboJob(contour, tuple(j.task for j in js),
-                                            tuple(str(j.policy) for j in js), seed,
+                                            tuple(_str(j.policy) for j in js), seed,
                                             str(out / "combinations" / f"{key}.json"))))
         combo_res = run_jobs(score_combination, [c for _, c in combo_jobs], executor, workers,
                              ray_address, f"{contour.name}: combinations", quiet)
@@ -189,7 +195,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
         fixed_pins=manifest["fixed_pins"],
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
-        policies=[str(j.policy.relative_to(out)) for j in chosen],
+        policies=[_str(j.policy and j.policy.relative_to(out)) for j in chosen],
         order=manifest["order"], reversed=manifest["reversed"],
         policy=prof.policy, candidates_scored=len(jobs),
         candidates_trained=trained, combinations_evaluated=evaluated,
@@ -200,24 +206,29 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     return selection
 
 
-def _fine_tune(per_stroke, finalists: int, train: TrainConfig, executor, workers, ray_address,
-               what: str, quiet: bool):
-    """Fine-tune the shared policy on each stroke's best `finalists` candidates (into
-    `candidates/S_NN/finetune/`); a finalist keeps the fine-tuned policy only where it scores
-    better on the nominal episode. Returns the updated per-stroke (job, result) lists and the
-    number of policies trained."""
+def _str(path) -> str | None:
+    return None if path is None else str(path)
+
+
+def _train_finalists(per_stroke, finalists: int, train: TrainConfig, executor, workers,
+                     ray_address, what: str, quiet: bool):
+    """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
+    policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
+    holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
+    only where it scores better on the nominal episode. Returns the updated per-stroke (job,
+    result) lists and the number of policies trained."""
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
-    jobs = [replace(per_stroke[k][i][0], train=train,
-                    out_dir=str(Path(per_stroke[k][i][0].out_dir) / "finetune"))
-            for k, i in picks]
+    jobs = [replace(job, train=train, out_dir=str(Path(job.out_dir) / (
+                "finetune" if job.init_policy else "train")))
+            for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         before = out[k][i][1]
         if ranking_score(res["score_mm2"], res["unstable"]) < \
                 ranking_score(before["score_mm2"], before["unstable"]):
-            out[k][i] = (job, {**res, "shared_score_mm2": before["score_mm2"]})
+            out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
     return out, len(jobs)
 
 
@@ -247,7 +258,7 @@ def load_run(contour: Contour, run_dir, method: str, config: Config | None = Non
     whole = method == "sdrlt"
     pinches = sel["pinch_points"] * (n if whole else 1)
     tasks = [_task(man, p, None if whole else k, config) for k, p in enumerate(pinches)]
-    dirs = [run / d for d in (sel["policies"] * (n if whole else 1))]
+    dirs = [None if d is None else run / d for d in (sel["policies"] * (n if whole else 1))]
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
                    tuple(tuple(p) for p in pinches))
     return plan, tasks, dirs

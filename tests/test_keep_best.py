@@ -1,0 +1,81 @@
+"""Keeping the best checkpoint on the nominal sheet (never a policy that cuts worse than where
+training started), and searches that rank candidates holding still and train only finalists."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from mdrlt.errors import MdrltError
+from mdrlt.search.jobs import CandidateJob, run_candidate
+from mdrlt.train import TrainConfig, read_progress, train_policy
+from tests.test_learning import LINE, SMALL, TARGETS
+from tests.test_shared_policy import assert_same_weights
+
+BEST = TrainConfig(iterations=3, batch=60, log_std_init=-1.5, n_envs=1, keep="best")
+
+
+def test_keep_best_holds_the_checkpoint_that_cuts_the_nominal_sheet_best(tmp_path):
+    run = tmp_path / "run"
+    train_policy(LINE, TARGETS, BEST, run, quiet=True)
+    scores = {int(k): v for k, v in json.loads((run / "nominal_scores.json").read_text()).items()}
+    assert sorted(scores) == [0, 1, 2, 3]  # the untrained start is a candidate
+    best = min(scores, key=scores.get)
+    assert_same_weights(run / "checkpoints" / f"iter_{best:04d}.zip", run / "policy.zip")
+    prog = read_progress(run)
+    assert [float(r["nominal_score_mm2"]) for r in prog] == \
+        pytest.approx([scores[i] for i in (1, 2, 3)], abs=1e-4)
+    # the recorded score is the most likely action's cut of the nominal sheet
+    job = CandidateJob(LINE, TARGETS, None, str(tmp_path / "score"), 0, 0,
+                       str(run / "policy.zip"))
+    assert run_candidate(job)["score_mm2"] == pytest.approx(scores[best], rel=1e-9)
+
+
+def test_keep_best_resumes_to_the_same_choice(tmp_path):
+    train_policy(LINE, TARGETS, BEST, tmp_path / "whole", quiet=True)
+    cut = tmp_path / "cut"
+    train_policy(LINE, TARGETS, BEST, cut, quiet=True)
+    for name in ("checkpoints/iter_0003.zip", "policy.zip", "nominal_scores.json"):
+        (cut / name).unlink()  # killed in iteration 3, and the score record lost
+    train_policy(LINE, TARGETS, BEST, cut, quiet=True)
+    assert (json.loads((cut / "nominal_scores.json").read_text())
+            == json.loads((tmp_path / "whole" / "nominal_scores.json").read_text()))
+    assert_same_weights(tmp_path / "whole", cut)
+
+
+def test_bad_keep_and_sde_with_discrete_actions_are_refused(tmp_path):
+    with pytest.raises(MdrltError, match="keep 'first'"):
+        train_policy(LINE, TARGETS, replace(BEST, keep="first"), tmp_path / "a", quiet=True)
+    with pytest.raises(MdrltError, match="use_sde"):
+        train_policy(LINE, replace(TARGETS, discrete=True, offset_mm=0.0),
+                     replace(BEST, use_sde=True), tmp_path / "b", quiet=True)
+
+
+@pytest.mark.parametrize("variant", ["sdrlt", "mdrlt2"])
+def test_search_ranks_holding_still_and_trains_only_finalists(tmp_path, monkeypatch, variant):
+    from mdrlt.contours import load_contour
+    from mdrlt.search import multipoint
+    prof = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=1,
+                                    batch=40, max_combinations=4, discrete=False, offset_mm=8.0,
+                                    log_std_init=-1.5, finalists=1, keep="best")
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_ranked", prof)
+    c = load_contour("H")
+    out = tmp_path / "run"
+    sel = multipoint.run_search(c, variant, out, "tiny_ranked", config=SMALL, workers=1,
+                                quiet=True)
+    strokes = 1 if variant == "sdrlt" else sel["segments"]
+    assert sel["candidates_trained"] == strokes == prof.policies_trained(variant, strokes)
+    assert len(list((out / "candidates").glob("*/train/policy.zip"))) == strokes
+    assert not list((out / "candidates").glob("*/policy.zip"))  # the others only held still
+    for p in sel["policies"]:  # a trained finalist, or None: that stroke holds still
+        assert p is None or (p.endswith("train/policy.zip") and (out / p).is_file())
+    held = [json.loads(p.read_text())["score_mm2"]
+            for p in (out / "candidates").glob("0_*/result.json")]
+    if variant == "sdrlt":  # the best candidate held still, improved or kept as it was
+        assert sel["best_symmetric_difference_mm2"] <= round(min(held), 3) + 1e-9
+    again = multipoint.run_search(c, variant, out, "tiny_ranked", config=SMALL, workers=1,
+                                  quiet=True)
+    assert again["best_symmetric_difference_mm2"] == sel["best_symmetric_difference_mm2"]
+    trial = multipoint.cut_with_run(c, out, variant, trials=1, seed=0, config=SMALL).trials[0]
+    assert np.isfinite(trial.symmetric_difference_mm2)
