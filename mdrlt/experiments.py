@@ -123,7 +123,7 @@ def summarize(results: dict, methods, settings: dict, closed: dict | None = None
                     unstable_trials=sum(t["unstable"] for t in r["trials"]))
             for m, r in by_method.items()}
         best = min(methods, key=lambda m: per_contour[name][m]["mean"])
-        per_contour[name]["best"] = best
+        per_contour[name]["best"] = best  # the first listed on ties; `best_on` counts each
     overall = {}
     for m in methods:
         imp = [per_contour[n][m]["improvement_over_ntb"] for n in results]
@@ -132,7 +132,8 @@ def summarize(results: dict, methods, settings: dict, closed: dict | None = None
                           std_improvement_over_ntb=round(float(np.std(imp)), 4),
                           mean_spread_mm2=round(float(np.mean(spread)), 3),
                           std_spread_mm2=round(float(np.std(spread)), 3),
-                          best_on=sum(per_contour[n]["best"] == m for n in results),
+                          best_on=sum(per_contour[n][m]["mean"] == min(
+                              per_contour[n][k]["mean"] for k in methods) for n in results),
                           mean_score_mm2=round(float(np.mean(
                               [per_contour[n][m]["mean"] for n in results])), 3))
         for kind, flag in (("closed", True), ("open", False)):

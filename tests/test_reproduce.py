@@ -73,3 +73,19 @@ def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch)
     s = experiments.reproduce(contours, tmp_path / "out", methods=("ntb", "sfp"), trials=1,
                               profile="tiny", config=SMALL, quiet=True)
     assert set(s["contours"]) == {"pts_21", "pts_3"} and (tmp_path / "out" / "fig8.png").exists()
+
+
+def test_best_on_counts_every_method_that_ties_for_the_lowest_mean():
+    """On a one-segment contour MDRLT-1 and MDRLT-2 are the same search: both are best there."""
+    from mdrlt.experiments import summarize
+
+    def run(*scores):
+        return dict(trials=[dict(symmetric_difference_mm2=s, unstable=False) for s in scores],
+                    mean_symmetric_difference_mm2=float(np.mean(scores)),
+                    std_symmetric_difference_mm2=float(np.std(scores)))
+    results = {"one": dict(ntb=run(9, 9), sfp=run(5, 5), mdrlt1=run(3, 4), mdrlt2=run(4, 3)),
+               "two": dict(ntb=run(9, 9), sfp=run(5, 5), mdrlt1=run(6, 6), mdrlt2=run(4, 4))}
+    out = summarize(results, ["ntb", "sfp", "mdrlt1", "mdrlt2"], {})
+    assert {m: out["overall"][m]["best_on"] for m in out["methods"]} == \
+        dict(ntb=0, sfp=0, mdrlt1=1, mdrlt2=2)
+    assert out["contours"]["one"]["best"] == "mdrlt1"  # the first listed
