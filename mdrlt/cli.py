@@ -282,18 +282,20 @@ def cmd_train(args) -> int:
     from mdrlt.train import TrainConfig, train_policy
     c = _load(args.contour)
     config = Config() if args.vary else Config().nominal()
-    task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment, config=config)
-    kw = dict(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
-              gamma=args.gamma, seed=args.seed)
+    prof = PROFILES[args.profile] if args.profile else None
+    task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment, config=config,
+                             **(prof.action_model() if prof else {}))
+    given = {k: getattr(args, k) for k in ("iterations", "batch", "step_size", "gamma")
+             if getattr(args, k) is not None}
     if args.workers:
-        kw["n_envs"] = args.workers
+        given["n_envs"] = args.workers
+    cfg = prof.train_config(args.seed, **given) if prof else TrainConfig(seed=args.seed, **given)
     check_out_dir(args.out)
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
     _say_cost(args, f"{c.name} TRPO", Counter(
-        episodes=0, policies=1, steps=args.iterations * args.batch))
-    summary = train_policy(c, task, TrainConfig(**kw), args.out, quiet=args.json,
-                           overwrite=args.overwrite)
+        episodes=0, policies=1, steps=cfg.iterations * cfg.batch))
+    summary = train_policy(c, task, cfg, args.out, quiet=args.json, overwrite=args.overwrite)
     print(json.dumps(summary) if args.json else
           f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "
           f"{summary['first_mean_score_mm2']} -> {summary['last_mean_score_mm2']} mm²)")
@@ -440,10 +442,18 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--pinch", type=float, nargs=2, required=True, metavar=("X", "Y"),
                     help="pinch point in mm (sheet frame)")
     tr.add_argument("--segment", type=int, help="learn on this segment only (cutting order)")
-    tr.add_argument("--iterations", type=int, default=20)
-    tr.add_argument("--batch", type=int, default=500, help="environment steps per iteration")
-    tr.add_argument("--step-size", type=float, default=0.01, help="TRPO KL bound")
-    tr.add_argument("--gamma", type=float, default=1.0)
+    tr.add_argument("--profile", choices=list(PROFILES),
+                    help="train like this search profile's policies (action model, TRPO "
+                         "settings; e.g. ranked, the default's); default: the seed's MDP "
+                         "(5-way 1 mm moves) and settings")
+    d = PROFILES["paper"]  # the seed's settings, TrainConfig's defaults
+    tr.add_argument("--iterations", type=int,
+                    help=f"default: the profile's, else the seed's {d.iterations}")
+    tr.add_argument("--batch", type=int, help="environment steps per iteration (default: the "
+                                              f"profile's, else the seed's {d.batch})")
+    tr.add_argument("--step-size", type=float,
+                    help=f"TRPO KL bound (default: the profile's, else the seed's {d.step_size})")
+    tr.add_argument("--gamma", type=float, help="discount (default: the seed's 1)")
     tr.add_argument("--workers", type=int, help="environment processes (default: the cores)")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--vary", action="store_true",

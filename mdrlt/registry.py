@@ -64,6 +64,19 @@ class SearchProfile:
     sde_sample_freq: int = -1
     still_start: bool = False  #: continuous: the policy's mean starts exactly at holding still
 
+    def train_config(self, seed: int = 0, **kw):
+        """The `TrainConfig` its policies train with (one environment each, unless `kw`)."""
+        from mdrlt.train import TrainConfig
+        return TrainConfig(**{**dict(
+            iterations=self.iterations, batch=self.batch, n_envs=1, seed=seed,
+            step_size=self.step_size, stay_bias=self.stay_bias, log_std_init=self.log_std_init,
+            keep=self.keep, use_sde=self.use_sde, sde_sample_freq=self.sde_sample_freq,
+            still_start=self.still_start), **kw})
+
+    def action_model(self) -> dict:
+        """Its `TensionTaskConfig` action fields."""
+        return dict(move_mm=self.move_mm, discrete=self.discrete, offset_mm=self.offset_mm)
+
     def policies_trained(self, method: str, n_segments: int) -> int:
         """TRPO runs of one search (from scratch, or fine-tunes of the shared policy)."""
         per_stroke = self.candidates(method, n_segments)

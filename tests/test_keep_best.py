@@ -79,3 +79,22 @@ def test_search_ranks_holding_still_and_trains_only_finalists(tmp_path, monkeypa
     assert again["best_symmetric_difference_mm2"] == sel["best_symmetric_difference_mm2"]
     trial = multipoint.cut_with_run(c, out, variant, trials=1, seed=0, config=SMALL).trials[0]
     assert np.isfinite(trial.symmetric_difference_mm2)
+
+
+def test_train_cli_trains_like_a_search_profile(tmp_path, capsys):
+    """`mdrlt train --profile ranked` trains the default profile's policy (target offsets,
+    gSDE, keep best); explicit options override the profile; no profile: the seed's."""
+    from mdrlt.cli import main
+    from mdrlt.registry import PROFILES
+    assert TrainConfig().iterations == PROFILES["paper"].iterations  # the help text's claim
+    assert TrainConfig().batch == PROFILES["paper"].batch
+    assert TrainConfig().step_size == PROFILES["paper"].step_size
+    out = tmp_path / "t"
+    assert main(["train", "H", "--pinch", "60", "50", "--profile", "ranked", "--iterations",
+                 "1", "--batch", "40", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["task"]["offset_mm"] == 8.0 and not cfg["task"]["discrete"]
+    assert cfg["train"]["use_sde"] and cfg["train"]["keep"] == "best"
+    assert cfg["train"]["iterations"] == 1 and summary["iterations"] == 1
+    assert (out / "nominal_scores.json").is_file()

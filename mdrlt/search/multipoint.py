@@ -137,10 +137,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     else:
         write_json(path, {**manifest, "versions": versions()})
 
-    train = TrainConfig(iterations=prof.iterations, batch=prof.batch, n_envs=1, seed=seed,
-                        step_size=prof.step_size, stay_bias=prof.stay_bias,
-                        log_std_init=prof.log_std_init, keep=prof.keep, use_sde=prof.use_sde,
-                        sde_sample_freq=prof.sde_sample_freq, still_start=prof.still_start)
+    train = prof.train_config(seed)
     whole = variant == "sdrlt"
     if shared is not None:  # the run directory keeps the policy its candidates were scored by
         if not (out / SHARED_COPY).is_file() or sha256(out / SHARED_COPY) != sha256(shared):
