@@ -2,7 +2,8 @@
 
 A run directory holds `config.json`, `checkpoints/iter_NNNN.zip` (one per iteration),
 `progress.csv` (iteration, timesteps, mean_return, mean_score_mm2, wall_s), TensorBoard logs in
-`tb/`, and the final `policy.zip`. Rerunning the same command resumes from the last readable
+`tb/`, and the final `policy.zip` (with `keep="best"`: the best checkpoint on the nominal
+sheet, `checkpoints/iter_0000.zip` being the untrained start, scores in `nominal_scores.json`). Rerunning the same command resumes from the last readable
 checkpoint; other settings are refused (`mdrlt.rundir.claim`; config.json is the record).
 
 Resume is exact: every iteration starts from fresh episodes with random states seeded by
