@@ -22,6 +22,10 @@ UNSTABLE_PENALTY_MM2 = 1e9
 #: actions, training's exploration, are a random walk around it that costs accuracy
 #: (docs/learning.md: sampled vs most likely, same policies)
 MOST_LIKELY_ACTION = True
+#: the first trial number of selection trials (varied episodes that choose between a trained
+#: policy and its untrained start): evaluation trials are 0, 1, ..., so the two never meet
+#: below 10,000 evaluation trials
+SELECTION_TRIAL0 = 10_000
 
 
 def ranking_score(score_mm2: float, unstable: bool) -> float:
@@ -63,6 +67,11 @@ class SearchProfile:
     use_sde: bool = False
     sde_sample_freq: int = -1
     still_start: bool = False  #: continuous: the policy's mean starts exactly at holding still
+    #: finalists > 0: a finalist keeps its trained policy only where it beats its untrained
+    #: start on the nominal episode and, with n > 0, on the mean of n varied selection trials
+    #: (`SELECTION_TRIAL0` on: disjoint from evaluation trials), so that a gain on the one
+    #: training sheet that does not carry over to varied sheets is not kept
+    selection_trials: int = 0
 
     def train_config(self, seed: int = 0, **kw):
         """The `TrainConfig` its policies train with (one environment each, unless `kw`)."""
@@ -104,7 +113,7 @@ PROFILES = {
     "ranked": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
-                            still_start=True, finalists=1, keep="best"),
+                            still_start=True, finalists=1, keep="best", selection_trials=5),
     # the previous default: the seed's candidate counts, every candidate scored by the shared
     # pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each stroke
     # fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10

@@ -27,6 +27,8 @@ from mdrlt.contours import load_contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.methods import choose_order, evaluate, select_pinch
 from mdrlt.policies import hold_still
+from mdrlt.registry import PROFILES, SELECTION_TRIAL0
+from mdrlt.search.jobs import CandidateJob, candidate_score
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
 
@@ -59,6 +61,9 @@ ROWS = {
     "ranked": (dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best",
                     still_start=True, iterations=10), dict(discrete=False, offset_mm=8.0), False),
 }
+#: rows whose policy is kept only where it beats holding still on the mean of this many
+#: varied selection trials (the search's finalist rule, `SearchProfile.selection_trials`)
+GATED = {"ranked": PROFILES["ranked"].selection_trials}
 
 
 def shape_setup(path: str, cfg: Config, args):
@@ -81,6 +86,13 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
     out = args.runs / row / c.name / f"seed{seed}"
     train_policy(c, task, tcfg, out, quiet=True)
     ev_task = replace(task, config=cfg)
+    gate = {}
+    if row in GATED:  # selection trials: never the evaluation trials below
+        job = CandidateJob(c, task, None, str(out), args.seed, 0)
+        gate = {k: float(np.mean([candidate_score(job, pol, cfg, SELECTION_TRIAL0 + t)[0]
+                                  for t in range(GATED[row])]))
+                for k, pol in (("selection_mm2", load_policy(out)), ("hold_selection_mm2", None))}
+        gate["kept"] = gate["selection_mm2"] < gate["hold_selection_mm2"]
     modes = [("most_likely", out, True)] + ([] if args.most_likely_only else
                                             [("sampled", out, False)])
     if tcfg.keep == "best":  # the last checkpoint too (the same training's "last" policy)
@@ -88,6 +100,9 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
                       True))
     scores = {}
     for mode, path, det in modes:
+        if mode == "most_likely" and gate and not gate["kept"]:
+            scores[mode] = sfp  # the gate kept holding still: SFP's own trials
+            continue
         res = evaluate_policy(load_policy(path), c, ev_task, args.trials, args.seed,
                               deterministic=det)
         scores[mode] = [r.symmetric_difference_mm2 for r in res]
@@ -97,7 +112,7 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
                 sfp_std=round(float(np.std(sfp)), 3),
                 **{f"{m}_mm2": round(float(np.mean(v)), 3) for m, v in scores.items()},
                 **{f"{m}_std": round(float(np.std(v)), 3) for m, v in scores.items()},
-                entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
+                **gate, entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
                 nominal_mm2=[float(r["nominal_score_mm2"]) for r in prog
                              if r.get("nominal_score_mm2")],
                 train_wall_s=round(sum(float(r["wall_s"]) for r in prog), 1))

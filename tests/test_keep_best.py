@@ -58,7 +58,8 @@ def test_search_ranks_holding_still_and_trains_only_finalists(tmp_path, monkeypa
     from mdrlt.search import multipoint
     prof = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=1,
                                     batch=40, max_combinations=4, discrete=False, offset_mm=8.0,
-                                    log_std_init=-1.5, finalists=1, keep="best")
+                                    log_std_init=-1.5, finalists=1, keep="best",
+                                    selection_trials=2)
     monkeypatch.setitem(multipoint.PROFILES, "tiny_ranked", prof)
     c = load_contour("H")
     out = tmp_path / "run"
@@ -70,6 +71,11 @@ def test_search_ranks_holding_still_and_trains_only_finalists(tmp_path, monkeypa
     assert not list((out / "candidates").glob("*/policy.zip"))  # the others only held still
     for p in sel["policies"]:  # a trained finalist, or None: that stroke holds still
         assert p is None or (p.endswith("train/policy.zip") and (out / p).is_file())
+    for res in (out / "candidates").glob("*/train/result.json"):  # the finalist's gate
+        r = json.loads(res.read_text())
+        kept = any(p and p.startswith(str(res.parent.relative_to(out))) for p in sel["policies"])
+        if kept:  # kept only where it beats its start on the nominal and selection trials
+            assert r["selection_mm2"] < r["untrained_selection_mm2"]
     held = [json.loads(p.read_text())["score_mm2"]
             for p in (out / "candidates").glob("0_*/result.json")]
     if variant == "sdrlt":  # the best candidate held still, improved or kept as it was
@@ -98,3 +104,15 @@ def test_train_cli_trains_like_a_search_profile(tmp_path, capsys):
     assert cfg["train"]["use_sde"] and cfg["train"]["keep"] == "best"
     assert cfg["train"]["iterations"] == 1 and summary["iterations"] == 1
     assert (out / "nominal_scores.json").is_file()
+
+
+def test_a_finalist_keeps_its_policy_only_where_it_beats_its_start_on_both():
+    from mdrlt.search.multipoint import _beats_start
+    start = dict(score_mm2=100.0, unstable=False)
+    better = dict(score_mm2=90.0, unstable=False)
+    assert _beats_start(better, start)  # no selection trials: the nominal episode decides
+    assert _beats_start({**better, "selection_mm2": 95.0, "untrained_selection_mm2": 99.0}, start)
+    assert not _beats_start({**better, "selection_mm2": 99.5, "untrained_selection_mm2": 99.0},
+                            start)  # better on the training sheet only: not kept
+    assert not _beats_start(dict(score_mm2=101.0, unstable=False), start)
+    assert not _beats_start(dict(score_mm2=1.0, unstable=True), start)

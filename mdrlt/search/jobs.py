@@ -14,7 +14,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.registry import MOST_LIKELY_ACTION
+from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -27,7 +27,9 @@ def nominal(config: Config) -> Config:
 class CandidateJob:
     """One candidate pinch point: train its policy (`train`; from `init_policy`'s weights if
     given, else from scratch) or, with `train` None, score `init_policy` as it is (None:
-    holding still, where every policy trained from scratch starts)."""
+    holding still, where every policy trained from scratch starts). With `selection_trials`,
+    a trained policy and its untrained start are also scored on that many varied selection
+    trials of `selection_config` (`SELECTION_TRIAL0` on, never an evaluation trial)."""
 
     contour: Contour
     task: TensionTaskConfig
@@ -36,6 +38,8 @@ class CandidateJob:
     seed: int
     index: int
     init_policy: str | None = None
+    selection_trials: int = 0
+    selection_config: Config | None = None
 
     @property
     def policy(self) -> Path | None:
@@ -52,9 +56,10 @@ def load_policies(paths) -> list:
 
 def run_candidate(job: CandidateJob) -> dict:
     """Train the candidate's policy (resuming) unless it only scores a given one, score it on a
-    nominal episode, write `result.json` atomically; a candidate already scored (its result
-    and policy intact) is returned as it is. Fine-tuning rewards are in percent of the
-    candidate's hold-still score, like the shared policy's pretraining (`TaskPool`)."""
+    nominal episode (and on selection trials, if asked), write `result.json` atomically; a
+    candidate already scored (its result and policy intact) is returned as it is.
+    Fine-tuning rewards are in percent of the candidate's hold-still score, like the shared
+    policy's pretraining (`TaskPool`)."""
     out = Path(job.out_dir)
     done = out / "result.json"
     if (res := finished(done)) is not None and (job.policy is None or readable(job.policy)):
@@ -65,20 +70,34 @@ def run_candidate(job: CandidateJob) -> dict:
         on = (TaskPool(((job.contour, job.task),)), None) if job.init_policy else \
             (job.contour, job.task)
         summary = train_policy(*on, job.train, out, quiet=True, init_policy=job.init_policy)
-    task = replace(job.task, config=nominal(job.task.config))
-    ep = _episode(job.contour, task, job.seed, 0)
+    policy, = load_policies([job.policy])
+    score, unstable = candidate_score(job, policy, nominal(job.task.config), 0)
+    res = dict(index=job.index, segment=job.task.segment, pinch_mm=list(job.task.pinch_mm),
+               score_mm2=score, unstable=unstable, training=summary)
+    if job.train is not None and job.selection_trials:
+        start, = load_policies([job.init_policy])
+        res.update({f"{k}selection_mm2": float(np.mean([
+            candidate_score(job, pol, job.selection_config, SELECTION_TRIAL0 + t)[0]
+            for t in range(job.selection_trials)])) for k, pol in (("", policy),
+                                                                   ("untrained_", start))})
+    write_json(done, res)
+    return {**res, "resumed": False}
+
+
+def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:
+    """The candidate's score (mm²; its segment's, for a segment task, the strokes before it
+    held still) with `policy` (None: holding still) on one episode, and whether it went
+    unstable."""
+    task = replace(job.task, config=config)
+    ep = _episode(job.contour, task, job.seed, trial)
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
-    policy, = load_policies([job.policy])
     policies = [policy if t is not None else None for t in tasks]
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
              - ep.partial_symmetric_difference_mm2(job.task.segment)
              if job.task.segment is not None else result.symmetric_difference_mm2)
-    res = dict(index=job.index, segment=job.task.segment, pinch_mm=list(job.task.pinch_mm),
-               score_mm2=float(score), unstable=bool(ep.sim.unstable), training=summary)
-    write_json(done, res)
-    return {**res, "resumed": False}
+    return float(score), bool(ep.sim.unstable)
 
 
 def _episode(contour, task: TensionTaskConfig, seed: int, trial: int,
@@ -167,4 +186,4 @@ def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
 
 
 __all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",
-           "load_policies", "run_candidate", "run_policies", "score_combination"]
+           "candidate_score", "load_policies", "run_candidate", "run_policies", "score_combination"]

@@ -160,7 +160,8 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     trained = 0 if ranked else len(jobs)
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
-            per_stroke, prof.finalists, train, executor, workers, ray_address,
+            per_stroke, prof.finalists, train, prof.selection_trials, config, executor,
+            workers, ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
@@ -207,26 +208,35 @@ def _str(path) -> str | None:
     return None if path is None else str(path)
 
 
-def _train_finalists(per_stroke, finalists: int, train: TrainConfig, executor, workers,
-                     ray_address, what: str, quiet: bool):
+def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
+                     config: Config, executor, workers, ray_address, what: str, quiet: bool):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
-    only where it scores better on the nominal episode. Returns the updated per-stroke (job,
-    result) lists and the number of policies trained."""
+    only where it scores better on the nominal episode and (`selection_trials` > 0) on the
+    mean of that many varied selection trials of `config`. Returns the updated per-stroke
+    (job, result) lists and the number of policies trained."""
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
-    jobs = [replace(job, train=train, out_dir=str(Path(job.out_dir) / (
-                "finetune" if job.init_policy else "train")))
+    jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
+                    out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         before = out[k][i][1]
-        if ranking_score(res["score_mm2"], res["unstable"]) < \
-                ranking_score(before["score_mm2"], before["unstable"]):
+        if _beats_start(res, before):
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
     return out, len(jobs)
+
+
+def _beats_start(trained: dict, untrained: dict) -> bool:
+    """Whether a finalist's trained policy cuts better than its untrained start: on the
+    nominal episode and, where scored, on the mean of the selection trials."""
+    nominal = ranking_score(trained["score_mm2"], trained["unstable"]) < \
+        ranking_score(untrained["score_mm2"], untrained["unstable"])
+    return nominal and trained.get("selection_mm2", -1.0) < \
+        trained.get("untrained_selection_mm2", 0.0)
 
 
 def select_best(scores: list[float]) -> int:
