@@ -1,0 +1,108 @@
+"""The learned-tensioning issue's targets, measured from `mdrlt reproduce` folders.
+
+Per shape: SDRLT against SFP (where SDRLT's selected pinch point is SFP's, the learned pull
+at SFP's point against holding it still; ratio of mean scores, and whether it is worse by
+more than SFP's trial spread). Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
+and how often it is best (ties count for each tied method), the learned methods' spreads,
+MDRLT-1 against SDRLT. Prints markdown; folders' contours are pooled (e.g. two halves of one
+evaluation run side by side).
+
+Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
+LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
+
+
+def load(folders: list[Path]) -> dict:
+    """{contour: {method: result}} for every finished method of every contour."""
+    out = {}
+    for f in folders:
+        for d in sorted((f / "contours").iterdir()):
+            res = {m: json.loads((d / f"{m}.json").read_text()) for m in METHODS
+                   if (d / f"{m}.json").is_file()}
+            sel = d / "search_sdrlt" / "selection.json"
+            if len(res) == len(METHODS) and sel.is_file():
+                res["sdrlt"]["policies"] = json.loads(sel.read_text())["policies"]
+                out[d.name] = res
+    return out
+
+
+def per_shape(results: dict) -> tuple[list[str], dict]:
+    lines = ["| shape | SFP mm² (± std) | SDRLT mm² | ratio | at SFP's pinch point | "
+             "policy kept |", "| --- | --- | --- | --- | --- | --- |"]
+    better, worse, ratios, same = 0, [], [], 0
+    for name, r in results.items():
+        sfp, sd = r["sfp"], r["sdrlt"]
+        ratio = sd["mean_symmetric_difference_mm2"] / sfp["mean_symmetric_difference_mm2"]
+        at = sd["pinch_point"] == sfp["pinch_point"]
+        kept = sd["policies"] != [None]  # None: the finalist's policy was not kept
+        same += at
+        ratios.append(ratio)
+        better += ratio < 1
+        if sd["mean_symmetric_difference_mm2"] - sfp["mean_symmetric_difference_mm2"] > \
+                sfp["std_symmetric_difference_mm2"]:
+            worse.append(name)
+        lines.append(f"| {name} | {sfp['mean_symmetric_difference_mm2']:.1f} ± "
+                     f"{sfp['std_symmetric_difference_mm2']:.1f} | "
+                     f"{sd['mean_symmetric_difference_mm2']:.1f} | {ratio:.3f} | "
+                     f"{'yes' if at else 'no'} | {'yes' if kept else 'no (holds still)'} |")
+    lines += ["", f"SDRLT better than SFP on {better} of {len(results)} shapes (at SFP's pinch "
+              f"point on {same}), mean ratio {np.mean(ratios):.3f}; worse by more than SFP's "
+              f"trial spread on {len(worse)}: {', '.join(worse) or 'none'}."]
+    return lines, dict(better=better, worse=worse)
+
+
+def targets(results: dict) -> list[str]:
+    gain, spread, best = {}, {}, {m: 0 for m in METHODS}
+    for m in METHODS:
+        g = [(r["ntb"]["mean_symmetric_difference_mm2"] - r[m]["mean_symmetric_difference_mm2"])
+             / r["ntb"]["mean_symmetric_difference_mm2"] for r in results.values()]
+        gain[m] = float(np.mean(g))
+        spread[m] = float(np.mean([r[m]["std_symmetric_difference_mm2"]
+                                   for r in results.values()]))
+    for r in results.values():
+        low = min(r[m]["mean_symmetric_difference_mm2"] for m in METHODS)
+        for m in METHODS:
+            best[m] += r[m]["mean_symmetric_difference_mm2"] == low
+    n = len(results)
+    lines = ["| method | gain over NTB | best on | mean spread (mm²) |", "| --- | --- | --- | --- |"]
+    lines += [f"| {m} | {gain[m]:+.3f} | {best[m]} of {n} | {spread[m]:.1f} |" for m in METHODS]
+    lowest = min(LEARNED, key=spread.get)
+    checks = [
+        ("SDRLT ≥ SFP + .05", f"{gain['sdrlt']:+.3f} vs {gain['sfp']:+.3f}",
+         gain["sdrlt"] >= gain["sfp"] + 0.05),
+        ("MDRLT-2 ≥ .55", f"{gain['mdrlt2']:+.3f}", gain["mdrlt2"] >= 0.55),
+        ("MDRLT-2 best on ≥ 10 of 14", f"{best['mdrlt2']} of {n}", best["mdrlt2"] >= 10),
+        ("MDRLT-2 lowest spread of the learned methods", f"lowest: {lowest}",
+         lowest == "mdrlt2"),
+        ("MDRLT-1 not above SDRLT by more than .05",
+         f"{gain['mdrlt1'] - gain['sdrlt']:+.3f}", gain["mdrlt1"] - gain["sdrlt"] <= 0.05)]
+    lines += ["", "| target | measured | met? |", "| --- | --- | --- |"]
+    lines += [f"| {t} | {v} | {'met' if ok else 'missed'} |" for t, v, ok in checks]
+    return lines
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", type=Path, nargs="+")
+    args = ap.parse_args()
+    results = load(args.folders)
+    if not results:
+        raise SystemExit("no contour with all six methods finished in " +
+                         ", ".join(map(str, args.folders)))
+    shape_lines, _ = per_shape(results)
+    print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] + shape_lines
+                    + [""] + targets(results)))
+
+
+if __name__ == "__main__":
+    main()
