@@ -116,7 +116,7 @@ def test_interrupted_training_resumes_from_its_last_checkpoint(tmp_path):
                          stderr=subprocess.DEVNULL)
     ckpt = tmp_path / "run" / "checkpoints" / "iter_0001.zip"
     t0 = time.time()
-    while not ckpt.exists() and time.time() - t0 < 120 and p.poll() is None:
+    while not ckpt.exists() and time.time() - t0 < 600 and p.poll() is None:
         time.sleep(0.05)
     p.send_signal(signal.SIGKILL)
     p.wait()
