@@ -27,11 +27,15 @@ from mdrlt.contours import load_contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.methods import choose_order, evaluate, select_pinch
 from mdrlt.policies import hold_still
-from mdrlt.registry import PROFILES, SELECTION_TRIAL0
-from mdrlt.search.jobs import CandidateJob, candidate_score
+from mdrlt.registry import PROFILES
+from mdrlt.search.jobs import CandidateJob, beats_start, candidate_score, selection_scores
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
 
+#: the default profile's ("ranked") training and action model (target offsets within 8 mm)
+RANKED = dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best", still_start=True,
+              iterations=10)
+TARGET8 = dict(discrete=False, offset_mm=8.0)
 #: row name -> (TrainConfig changes, TensionTaskConfig changes, train on varied sheets)
 ROWS = {
     "seed": ({}, {}, False),  # the seed's settings: 20 x 500 steps, KL 0.01, 1 mm moves
@@ -58,12 +62,15 @@ ROWS = {
                     dict(discrete=False, offset_mm=8.0), False),
     # the default profile's training ("ranked"): target8_sde from an exactly-still mean,
     # 10 x 500 steps
-    "ranked": (dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best",
-                    still_start=True, iterations=10), dict(discrete=False, offset_mm=8.0), False),
+    "ranked": (RANKED, TARGET8, False),
+    # the default profile's training with one change each
+    "ranked_varied": (RANKED, TARGET8, True),
+    "ranked_kl0.03": ({**RANKED, "step_size": 0.03}, TARGET8, False),
+    "ranked_std2": ({**RANKED, "log_std_init": -2.0}, TARGET8, False),
 }
 #: rows whose policy is kept only where it beats holding still on the mean of this many
 #: varied selection trials (the search's finalist rule, `SearchProfile.selection_trials`)
-GATED = {"ranked": PROFILES["ranked"].selection_trials}
+GATED = {row: PROFILES["ranked"].selection_trials for row in ROWS if row.startswith("ranked")}
 
 
 def shape_setup(path: str, cfg: Config, args):
@@ -87,12 +94,15 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
     train_policy(c, task, tcfg, out, quiet=True)
     ev_task = replace(task, config=cfg)
     gate = {}
-    if row in GATED:  # selection trials: never the evaluation trials below
-        job = CandidateJob(c, task, None, str(out), args.seed, 0)
-        gate = {k: float(np.mean([candidate_score(job, pol, cfg, SELECTION_TRIAL0 + t)[0]
-                                  for t in range(GATED[row])]))
-                for k, pol in (("selection_mm2", load_policy(out)), ("hold_selection_mm2", None))}
-        gate["kept"] = gate["selection_mm2"] < gate["hold_selection_mm2"]
+    if row in GATED:  # the search's finalist rule; selection trials: never evaluation trials
+        job, policy = CandidateJob(c, task, None, str(out), args.seed, 0), load_policy(out)
+        nominal = {k: dict(zip(("score_mm2", "unstable"),
+                               candidate_score(job, pol, cfg.nominal(), 0)))
+                   for k, pol in (("trained", policy), ("still", None))}
+        sel = selection_scores(job, policy, None, cfg, GATED[row])
+        gate = dict(selection_mm2=sel["selection_mm2"],
+                    hold_selection_mm2=sel["untrained_selection_mm2"],
+                    kept=beats_start({**nominal["trained"], **sel}, nominal["still"]))
     modes = [("most_likely", out, True)] + ([] if args.most_likely_only else
                                             [("sampled", out, False)])
     if tcfg.keep == "best":  # the last checkpoint too (the same training's "last" policy)

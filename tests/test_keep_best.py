@@ -3,6 +3,7 @@ training started), and searches that rank candidates holding still and train onl
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -107,12 +108,47 @@ def test_train_cli_trains_like_a_search_profile(tmp_path, capsys):
 
 
 def test_a_finalist_keeps_its_policy_only_where_it_beats_its_start_on_both():
-    from mdrlt.search.multipoint import _beats_start
+    from mdrlt.search.jobs import beats_start
     start = dict(score_mm2=100.0, unstable=False)
     better = dict(score_mm2=90.0, unstable=False)
-    assert _beats_start(better, start)  # no selection trials: the nominal episode decides
-    assert _beats_start({**better, "selection_mm2": 95.0, "untrained_selection_mm2": 99.0}, start)
-    assert not _beats_start({**better, "selection_mm2": 99.5, "untrained_selection_mm2": 99.0},
+    assert beats_start(better, start)  # no selection trials: the nominal episode decides
+    assert beats_start({**better, "selection_mm2": 95.0, "untrained_selection_mm2": 99.0}, start)
+    assert not beats_start({**better, "selection_mm2": 99.5, "untrained_selection_mm2": 99.0},
                             start)  # better on the training sheet only: not kept
-    assert not _beats_start(dict(score_mm2=101.0, unstable=False), start)
-    assert not _beats_start(dict(score_mm2=1.0, unstable=True), start)
+    assert not beats_start(dict(score_mm2=101.0, unstable=False), start)
+    assert not beats_start(dict(score_mm2=1.0, unstable=True), start)
+
+
+def test_a_finalist_that_cuts_worse_than_holding_still_is_refused(tmp_path, monkeypatch):
+    """The gate on a real policy: a finalist whose "trained" policy pushes the gripper the
+    full 8 mm off its pinch point is scored, loses to holding still, and its stroke holds still."""
+    import torch
+
+    from mdrlt.contours import load_contour
+    from mdrlt.search import jobs, multipoint
+    real_train = jobs.train_policy
+
+    def train_a_push(contour, task, cfg, out, **kw):
+        summary = real_train(contour, task, replace(cfg, keep="last"), out, **kw)
+        model = jobs.load_policy(out)
+        with torch.no_grad():  # the most likely action: the far corner of the offset box
+            model.policy.action_net.weight.zero_()
+            model.policy.action_net.bias.fill_(1.0)
+        model.save(Path(out) / "policy.zip")
+        return summary
+
+    monkeypatch.setattr(jobs, "train_policy", train_a_push)
+    prof = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=1,
+                                    batch=40, max_combinations=4, discrete=False, offset_mm=8.0,
+                                    log_std_init=-1.5, finalists=1, selection_trials=2)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_push", prof)
+    out = tmp_path / "run"
+    sel = multipoint.run_search(load_contour("H"), "sdrlt", out, "tiny_push", config=SMALL,
+                                workers=1, quiet=True)
+    trained, = [json.loads(p.read_text()) for p in out.glob("candidates/*/train/result.json")]
+    held = json.loads((out / "candidates" / Path(trained["training"]["out"]).parent.name
+                       / "result.json").read_text())
+    assert not jobs.beats_start(trained, held)
+    assert trained["score_mm2"] > held["score_mm2"]  # the push cut the nominal sheet worse
+    assert sel["policies"] == [None]  # refused: the stroke holds its pinch point still
+    assert sel["best_symmetric_difference_mm2"] == pytest.approx(held["score_mm2"], abs=1e-3)

@@ -14,7 +14,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0
+from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0, ranking_score
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -76,12 +76,28 @@ def run_candidate(job: CandidateJob) -> dict:
                score_mm2=score, unstable=unstable, training=summary)
     if job.train is not None and job.selection_trials:
         start, = load_policies([job.init_policy])
-        res.update({f"{k}selection_mm2": float(np.mean([
-            candidate_score(job, pol, job.selection_config, SELECTION_TRIAL0 + t)[0]
-            for t in range(job.selection_trials)])) for k, pol in (("", policy),
-                                                                   ("untrained_", start))})
+        res.update(selection_scores(job, policy, start, job.selection_config,
+                                    job.selection_trials))
     write_json(done, res)
     return {**res, "resumed": False}
+
+
+def selection_scores(job: CandidateJob, policy, start, config: Config, trials: int) -> dict:
+    """Mean scores (mm²) of a trained `policy` and of its untrained `start` (None: holding
+    still) over `trials` varied selection trials of `config`, numbered from
+    `SELECTION_TRIAL0` (never an evaluation trial)."""
+    return {f"{k}selection_mm2": float(np.mean([
+        candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0] for t in range(trials)]))
+        for k, pol in (("", policy), ("untrained_", start))}
+
+
+def beats_start(trained: dict, untrained: dict) -> bool:
+    """Whether a trained policy (`run_candidate`'s result) cuts better than its untrained
+    start: on the nominal episode and, where scored, on the mean of the selection trials."""
+    nominal = ranking_score(trained["score_mm2"], trained["unstable"]) < \
+        ranking_score(untrained["score_mm2"], untrained["unstable"])
+    return nominal and trained.get("selection_mm2", -1.0) < \
+        trained.get("untrained_selection_mm2", 0.0)
 
 
 def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:

@@ -36,8 +36,8 @@ from mdrlt.methods import MethodRun, choose_order
 from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
-from mdrlt.search.jobs import CandidateJob, ComboJob, evaluate_run, nominal, run_candidate, \
-    score_combination
+from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run, nominal, \
+    run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score
 from mdrlt.rundir import write_json
@@ -225,18 +225,9 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         before = out[k][i][1]
-        if _beats_start(res, before):
+        if beats_start(res, before):
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
     return out, len(jobs)
-
-
-def _beats_start(trained: dict, untrained: dict) -> bool:
-    """Whether a finalist's trained policy cuts better than its untrained start: on the
-    nominal episode and, where scored, on the mean of the selection trials."""
-    nominal = ranking_score(trained["score_mm2"], trained["unstable"]) < \
-        ranking_score(untrained["score_mm2"], untrained["unstable"])
-    return nominal and trained.get("selection_mm2", -1.0) < \
-        trained.get("untrained_selection_mm2", 0.0)
 
 
 def select_best(scores: list[float]) -> int:
