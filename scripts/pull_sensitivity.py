@@ -1,0 +1,105 @@
+"""How smooth is the cut's score in the pull? The landscape a tensioning policy climbs.
+
+Per shape: its best cutting order and SFP's pinch point (best of `--candidates`, nominal
+sheet, as `ablate_learning.py` chooses them); then the whole cut held at constant gripper
+offsets (`mdrlt.policies.oracle.OffsetSchedule`) of each radius in `--radii-mm`, in 4
+directions (+x, -x, +y, -y), on the nominal sheet and, with `--trials`, averaged over that many
+varied trials (the evaluation's trials 0, 1, ...). A policy's gradient step moves its mean
+offset by a fraction of a millimetre: where the score changes by more between neighbouring
+small offsets than the gain that is there to find, the returns TRPO sees are noise.
+
+One JSON line per shape is appended to `--out` (resumable), then a summary per radius:
+the relative spread of the 4 directions' scores and the best direction's gain over holding.
+
+Usage: python scripts/pull_sensitivity.py --contours anchors/pts_9 anchors/pts_10 \\
+           [--radii-mm 0.25 0.5 1 2 4] [--trials 3] [--out runs/pull/sensitivity.jsonl]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+from shapes import JsonLines, cli, contour_paths
+
+from mdrlt.config import Config
+from mdrlt.contours import load_contour
+from mdrlt.episode import Episode
+from mdrlt.methods import choose_order, select_pinch
+from mdrlt.policies import hold_still
+from mdrlt.policies.oracle import OffsetSchedule
+from mdrlt.sim.simulator import CuttingSim
+
+DIRECTIONS = ((1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0))
+
+
+def cut(c, plan, offset, trial: int | None, sims: dict) -> float:
+    """The score (mm²) of the whole cut with the gripper held at `offset` (mm) on every
+    stroke; trial None: the nominal sheet, else the evaluation's varied trial (seed 0)."""
+    controller = OffsetSchedule((tuple(offset),) * len(plan.order))
+    sim = sims["nominal" if trial is None else "varied"]
+    return Episode(c, plan, sim.config, seed=0, trial=trial or 0,
+                   sim=sim).run(controller).symmetric_difference_mm2
+
+
+def measure(path: str, cfg: Config, args) -> dict:
+    c = load_contour(path)
+    sims = dict(nominal=CuttingSim(cfg.nominal()), varied=CuttingSim(cfg))
+    sim = sims["nominal"]
+    plan, _ = choose_order(c, cfg, sim)
+    pinch, _ = select_pinch(c, plan, hold_still, cfg, args.candidates, 0, sim)
+    plan = plan.with_pinch(pinch)
+    sheets = [None] + list(range(args.trials))
+    scores = {}
+    for r in [0.0] + list(args.radii_mm):
+        for d in (DIRECTIONS[:1] if r == 0 else DIRECTIONS):
+            off = (r * d[0], r * d[1])
+            s = [cut(c, plan, off, t, sims) for t in sheets]
+            scores[f"{off[0]:g},{off[1]:g}"] = dict(nominal=round(s[0], 3),
+                                                    varied=round(float(np.mean(s[1:])), 3)
+                                                    if args.trials else None)
+    return dict(shape=c.name, closed=c.closed, pinch_mm=list(pinch), scores=scores)
+
+
+def summarize(row: dict, radii) -> list[dict]:
+    """Per radius: the 4 directions' scores relative to holding still (nominal, varied)."""
+    out = []
+    hold = row["scores"]["0,0"]
+    for r in radii:
+        cells = [row["scores"][f"{r * d[0]:g},{r * d[1]:g}"] for d in DIRECTIONS]
+        rec = dict(shape=row["shape"], radius_mm=r)
+        for k in ("nominal", "varied"):
+            if hold[k] is None:
+                continue
+            rel = np.array([cell[k] for cell in cells]) / hold[k]
+            rec[f"{k}_rel_min"] = round(float(rel.min()), 3)
+            rec[f"{k}_rel_max"] = round(float(rel.max()), 3)
+        out.append(rec)
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--contours", nargs="+", required=True,
+                    help="testbed names, files, or anchors/NAME")
+    ap.add_argument("--radii-mm", nargs="+", type=float, default=[0.25, 0.5, 1.0, 2.0, 4.0])
+    ap.add_argument("--trials", type=int, default=3, help="varied trials per offset (0: none)")
+    ap.add_argument("--candidates", type=int, default=10, help="SFP's pinch candidates")
+    ap.add_argument("--out", type=Path)
+    args = ap.parse_args()
+    cfg = Config()
+    settings = dict(radii_mm=args.radii_mm, trials=args.trials, candidates=args.candidates,
+                    config=cfg.to_dict())
+    lines = JsonLines(args.out, settings)
+    for path in contour_paths(args.contours):
+        name = Path(path).stem
+        row = lines.done.get(name) or measure(path, cfg, args)
+        lines.add(row)
+        for rec in summarize(row, args.radii_mm):
+            print(json.dumps(rec), flush=True)
+
+
+if __name__ == "__main__":
+    cli(main)
