@@ -13,6 +13,7 @@ the relative spread of the 4 directions' scores and the best direction's gain ov
 
 Usage: python scripts/pull_sensitivity.py --contours anchors/pts_9 anchors/pts_10 \\
            [--radii-mm 0.25 0.5 1 2 4] [--trials 3] [--out runs/pull/sensitivity.jsonl]
+       (add --markdown to print the table of what --out holds)
 """
 
 from __future__ import annotations
@@ -80,6 +81,22 @@ def summarize(row: dict, radii) -> list[dict]:
     return out
 
 
+def markdown(rows: list[dict], radii) -> str:
+    """Per shape and radius: the range of the 4 directions' scores relative to holding still,
+    nominal sheet / mean of the varied trials."""
+    head = "| shape | hold, nominal / varied (mm²) | " + " | ".join(f"{r:g} mm" for r in radii) + " |"
+    lines = [head, "|" + " --- |" * (len(radii) + 2)]
+    for row in rows:
+        hold = row["scores"]["0,0"]
+        cells = []
+        for rec in summarize(row, radii):
+            cells.append(" / ".join(f"{rec[f'{k}_rel_min']:.2f}–{rec[f'{k}_rel_max']:.2f}"
+                                    for k in ("nominal", "varied") if f"{k}_rel_min" in rec))
+        lines.append(f"| {row['shape']} | {hold['nominal']:.1f} / {hold['varied'] or 0:.1f} | "
+                     + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--contours", nargs="+", required=True,
@@ -88,11 +105,17 @@ def main():
     ap.add_argument("--trials", type=int, default=3, help="varied trials per offset (0: none)")
     ap.add_argument("--candidates", type=int, default=10, help="SFP's pinch candidates")
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--markdown", action="store_true",
+                    help="only print the table of the shapes already in --out")
     args = ap.parse_args()
     cfg = Config()
     settings = dict(radii_mm=args.radii_mm, trials=args.trials, candidates=args.candidates,
                     config=cfg.to_dict())
     lines = JsonLines(args.out, settings)
+    if args.markdown:
+        print(markdown([lines.done[Path(p).stem] for p in contour_paths(args.contours)
+                        if Path(p).stem in lines.done], args.radii_mm))
+        return
     for path in contour_paths(args.contours):
         name = Path(path).stem
         row = lines.done.get(name) or measure(path, cfg, args)

@@ -41,6 +41,7 @@ class JsonLines:
     """Rows already computed under the same settings (by shape) and appending new ones."""
 
     def __init__(self, path: Path | None, settings: dict):
+        settings = json.loads(json.dumps(settings))  # as read back: tuples become lists
         self.path, self.settings, self.done = path, settings, {}
         if path and path.exists():
             for line in path.read_text().splitlines():
