@@ -33,9 +33,10 @@ from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
 
 #: the default profile's ("ranked") training and action model (target offsets within 8 mm)
-RANKED = dict(log_std_init=-3.0, use_sde=True, sde_sample_freq=25, keep="best", still_start=True,
-              iterations=10)
-TARGET8 = dict(discrete=False, offset_mm=8.0)
+RANKED = {f: getattr(PROFILES["ranked"].train_config(), f) for f in (
+    "iterations", "batch", "step_size", "log_std_init", "use_sde", "sde_sample_freq", "keep",
+    "still_start")}
+TARGET8 = PROFILES["ranked"].action_model()
 #: row name -> (TrainConfig changes, TensionTaskConfig changes, train on varied sheets)
 ROWS = {
     "seed": ({}, {}, False),  # the seed's settings: 20 x 500 steps, KL 0.01, 1 mm moves
