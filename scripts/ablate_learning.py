@@ -20,12 +20,12 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from shapes import JsonLines, cli, contour_paths
+from shapes import JsonLines, cli, contour_paths, sfp_plan
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.suite import TensionTaskConfig
-from mdrlt.methods import choose_order, evaluate, select_pinch
+from mdrlt.methods import evaluate
 from mdrlt.policies import hold_still
 from mdrlt.registry import PROFILES
 from mdrlt.search.jobs import CandidateJob, beats_start, candidate_score, selection_scores
@@ -77,9 +77,7 @@ GATED = {row: PROFILES["ranked"].selection_trials for row in ROWS if row.startsw
 def shape_setup(path: str, cfg: Config, args):
     c = load_contour(path)
     sim = CuttingSim(cfg.nominal())
-    plan, _ = choose_order(c, cfg, sim)
-    pinch, _ = select_pinch(c, plan, hold_still, cfg, args.candidates, args.seed, sim)
-    plan = plan.with_pinch(pinch)
+    plan = sfp_plan(c, cfg, args.candidates, args.seed, sim)
     sfp = evaluate(c, plan, hold_still, cfg, args.trials, args.seed, sim)
     return c, plan, [r.symmetric_difference_mm2 for r in sfp]
 

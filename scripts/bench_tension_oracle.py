@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 from shapes import (JsonLines, add_physics_args, cli, contour_paths, physics_config,
-                    run_rows)
+                    run_rows, sfp_plan)
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
-from mdrlt.methods import choose_order, evaluate, select_pinch
+from mdrlt.methods import evaluate
 from mdrlt.policies import AnalyticTension, hold_still
 from mdrlt.policies.oracle import (OffsetSchedule, best_constant_offset, best_stroke_offsets,
                                    offset_grid)
@@ -34,9 +34,7 @@ def shape_row(path: str, cfg: Config, args) -> dict:
     c = load_contour(path)
     nominal = cfg.nominal()
     sim = CuttingSim(nominal)
-    plan, _ = choose_order(c, cfg, sim)
-    pinch, _ = select_pinch(c, plan, hold_still, cfg, args.candidates, args.seed, sim)
-    plan = plan.with_pinch(pinch)
+    plan = sfp_plan(c, cfg, args.candidates, args.seed, sim)
     grid = offset_grid(args.radius_mm, args.grid)
     const, table = best_constant_offset(c, plan, nominal, grid, sim, args.ramp)
     seq, seq_score, runs = best_stroke_offsets(c, plan, nominal, grid, sim, const, args.ramp)

@@ -22,6 +22,7 @@ from shapes import cli
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.errors import MdrltError
 from mdrlt.train import load_policy
 
 
@@ -30,6 +31,8 @@ def states(run: Path, contour: str, steps: int) -> tuple[np.ndarray, float]:
     task's offset range (mm)."""
     task = json.loads((run / "config.json").read_text())["task"]
     cfg = TensionTaskConfig(**{k: v for k, v in task.items() if k != "config"})
+    if cfg.discrete or not cfg.offset_mm:
+        raise MdrltError(f"{run}: not a target-offset run (discrete or increment actions)")
     env = PatternCuttingEnv(load_contour(contour), **vars(cfg))
     obs, _ = env.reset(seed=0)
     out = [obs]

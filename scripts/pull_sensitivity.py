@@ -8,8 +8,8 @@ varied trials (the evaluation's trials 0, 1, ...). A policy's gradient step move
 offset by a fraction of a millimetre: where the score changes by more between neighbouring
 small offsets than the gain that is there to find, the returns TRPO sees are noise.
 
-One JSON line per shape is appended to `--out` (resumable), then a summary per radius:
-the relative spread of the 4 directions' scores and the best direction's gain over holding.
+One JSON line per shape is appended to `--out` (resumable), then a summary per radius: the
+lowest and highest of the 4 directions' scores relative to holding still.
 
 Usage: python scripts/pull_sensitivity.py --contours anchors/pts_9 anchors/pts_10 \\
            [--radii-mm 0.25 0.5 1 2 4] [--trials 3] [--out runs/pull/sensitivity.jsonl]
@@ -23,13 +23,11 @@ import json
 from pathlib import Path
 
 import numpy as np
-from shapes import JsonLines, cli, contour_paths
+from shapes import JsonLines, cli, contour_paths, sfp_plan
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.episode import Episode
-from mdrlt.methods import choose_order, select_pinch
-from mdrlt.policies import hold_still
 from mdrlt.policies.oracle import OffsetSchedule
 from mdrlt.sim.simulator import CuttingSim
 
@@ -48,10 +46,7 @@ def cut(c, plan, offset, trial: int | None, sims: dict) -> float:
 def measure(path: str, cfg: Config, args) -> dict:
     c = load_contour(path)
     sims = dict(nominal=CuttingSim(cfg.nominal()), varied=CuttingSim(cfg))
-    sim = sims["nominal"]
-    plan, _ = choose_order(c, cfg, sim)
-    pinch, _ = select_pinch(c, plan, hold_still, cfg, args.candidates, 0, sim)
-    plan = plan.with_pinch(pinch)
+    plan = sfp_plan(c, cfg, args.candidates, 0, sims["nominal"])
     sheets = [None] + list(range(args.trials))
     scores = {}
     for r in [0.0] + list(args.radii_mm):
@@ -61,7 +56,7 @@ def measure(path: str, cfg: Config, args) -> dict:
             scores[f"{off[0]:g},{off[1]:g}"] = dict(nominal=round(s[0], 3),
                                                     varied=round(float(np.mean(s[1:])), 3)
                                                     if args.trials else None)
-    return dict(shape=c.name, closed=c.closed, pinch_mm=list(pinch), scores=scores)
+    return dict(shape=c.name, closed=c.closed, pinch_mm=list(plan.pinch_for(0)), scores=scores)
 
 
 def summarize(row: dict, radii) -> list[dict]:

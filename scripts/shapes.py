@@ -37,6 +37,19 @@ def berkeley_gains(folder: Path = ANCHORS) -> dict[str, dict]:
     return {n: dict(kind=k, sfp=float(a), stp=float(b), sdrlt=float(c)) for n, k, a, b, c in rows}
 
 
+def sfp_plan(contour, cfg, candidates: int, seed: int, sim=None):
+    """The contour's best cutting order (NTB search) with SFP's pinch point (the best of
+    `candidates` held still), both chosen on the nominal sheet (`sim`, if given)."""
+    from mdrlt.methods import choose_order, select_pinch
+    from mdrlt.policies import hold_still
+    from mdrlt.sim.simulator import CuttingSim
+
+    sim = sim or CuttingSim(cfg.nominal())
+    plan, _ = choose_order(contour, cfg, sim)
+    pinch, _ = select_pinch(contour, plan, hold_still, cfg, candidates, seed, sim)
+    return plan.with_pinch(pinch)
+
+
 class JsonLines:
     """Rows already computed under the same settings (by shape) and appending new ones."""
 
