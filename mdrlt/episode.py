@@ -107,8 +107,10 @@ class Episode:
         for p in self.plan.fixed_pins:
             self.sim.pin(p)
         self._grasp(self.plan.pinch_for(0))
-        settled.settle(self.sim, settled.setup_key(young, mass, self.plan.fixed_pins,
-                                                   self.plan.pinch_for(0)))
+        #: what the settled sheet is made of (`mdrlt.sim.settled.setup_key`)
+        self.setup_key = settled.setup_key(young, mass, self.plan.fixed_pins,
+                                           self.plan.pinch_for(0))
+        settled.settle(self.sim, self.setup_key)
         self.stroke, self.index = 0, 0
         self._material = [[] for _ in self.strokes]
         self._prev = None

@@ -18,80 +18,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import factorial, perm
 
-import mujoco
-import numpy as np
-
+from mdrlt.branching import Snapshot, restore, snapshot
 from mdrlt.contours import Contour, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.registry import ranking_score
 
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 DEFAULT_BEAM_WIDTH = 8  #: prefixes kept per level and direction
 DEFAULT_POLISH = 3  #: hill-climbing passes at most
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """What an NTB episode is between two strokes: the MuJoCo integration state, the derived
-    vertex positions the next cut reads before stepping, the warning counters, the cut sheet
-    (`SheetCut`) and the episode's record of what it cut."""
-
-    state: np.ndarray
-    xpos: np.ndarray
-    warnings: np.ndarray
-    warning_info: np.ndarray
-    unstable: bool
-    stiffness: np.ndarray
-    matid: np.ndarray
-    intact: np.ndarray
-    cut_at: np.ndarray
-    clock: int
-    stroke: int
-    material: tuple[tuple[np.ndarray, ...], ...]
-    cut_log: tuple
-
-
-def _check_branchable(ep: Episode):
-    sim = ep.sim
-    if sim.arms is not None or ep.plan.fixed_pins or any(
-            ep.plan.pinch_for(k) is not None for k in range(len(ep.plan.order))):
-        raise ValueError("only NTB episodes with kinematic tools can be branched")
-    if ep.index != 0:
-        raise ValueError("an episode is branched between strokes")
-
-
-def snapshot(ep: Episode) -> Snapshot:
-    """The state of `ep` (an NTB episode, between strokes), to continue it with another plan
-    that shares the strokes cut so far."""
-    _check_branchable(ep)
-    m, d, cut = ep.sim.model, ep.sim.data, ep.sim.cut
-    state = np.empty(mujoco.mj_stateSize(m, _STATE))
-    mujoco.mj_getState(m, d, state, _STATE)
-    return Snapshot(state, d.flexvert_xpos.copy(), d.warning.number.copy(),
-                    d.warning.lastinfo.copy(), bool(ep.sim.unstable), cut._stiff.copy(),
-                    m.flex_matid.copy(), cut.intact.copy(), cut.cut_at.copy(), cut.clock,
-                    ep.stroke, tuple(tuple(s) for s in ep._material[:ep.stroke]),
-                    tuple(ep.cut_log))
-
-
-def restore(ep: Episode, snap: Snapshot):
-    """Put a freshly reset `ep`, whose plan starts with the snapshot's strokes, in the state
-    `snapshot` recorded."""
-    _check_branchable(ep)
-    m, d, cut = ep.sim.model, ep.sim.data, ep.sim.cut
-    mujoco.mj_setState(m, d, snap.state, _STATE)
-    d.flexvert_xpos[:] = snap.xpos
-    d.warning.number[:] = snap.warnings
-    d.warning.lastinfo[:] = snap.warning_info
-    ep.sim.unstable = snap.unstable
-    cut._stiff[:] = snap.stiffness
-    m.flex_matid[:] = snap.matid
-    cut.intact[:] = snap.intact
-    cut.cut_at[:] = snap.cut_at
-    cut.clock = snap.clock
-    ep.stroke, ep.index, ep._prev = snap.stroke, 0, None
-    ep._material[:snap.stroke] = [list(s) for s in snap.material]
-    ep.cut_log = list(snap.cut_log)
 
 
 def beam_strokes(n_segments: int, width: int, rollout: bool = True,

@@ -104,7 +104,7 @@ def main():
     ap.add_argument("--no-cache", action="store_true", help="settle every reset by stepping")
     args = ap.parse_args()
     if args.no_cache:
-        settled.CACHE = settled.SettledStateCache(maxsize=0)
+        settled.CACHE = settled.StateCache(maxsize=0)
     timers = Timers()
     instrument(timers)
     contour = load_contour(args.contour)

@@ -39,12 +39,15 @@ def test_a_branched_prefix_continues_exactly_as_an_episode_cut_from_the_start():
     np.testing.assert_array_equal(b_qpos, sim.data.qpos)
 
 
-def test_only_gripperless_episodes_between_strokes_branch():
-    c = get_testbed()["H"]
-    held = Episode(c, CutPlan((0, 1), False).with_pinch((50, 50)), SMALL)
-    with pytest.raises(ValueError, match="NTB"):
-        snapshot(held)
-    mid = Episode(c, CutPlan((0, 1), False), SMALL)
+def test_only_episodes_between_strokes_whose_pinch_point_stays_branch():
+    c = get_testbed()["I"]
+    moves = Episode(c, CutPlan((0, 1, 2), False, (), ((50, 50), (50, 50), (30, 30))), SMALL)
+    moves.run(until_stroke=1)
+    snapshot(moves)  # the pinch point changes for stroke 2: still the one grasp so far
+    moves.run(until_stroke=2)
+    with pytest.raises(ValueError, match="pinch point changes"):
+        snapshot(moves)
+    mid = Episode(c, CutPlan((0, 1, 2), False), SMALL)
     mid.step()
     with pytest.raises(ValueError, match="between strokes"):
         snapshot(mid)

@@ -39,7 +39,7 @@ def cut(plan, sim, trial=1):
 
 @pytest.fixture
 def cache(monkeypatch):
-    c = settled.SettledStateCache()
+    c = settled.StateCache()
     monkeypatch.setattr(settled, "CACHE", c)
     return c
 
@@ -48,7 +48,7 @@ def cache(monkeypatch):
                          [("pins_and_pinch", WELD)])
 def test_a_cached_reset_gives_the_same_episode_bit_for_bit(name, config, cache, monkeypatch):
     plan = PLANS[name]
-    monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
+    monkeypatch.setattr(settled, "CACHE", settled.StateCache(maxsize=0))
     ref, ref_q = cut(plan, CuttingSim(config))  # settled by CuttingSim.settle
     monkeypatch.setattr(settled, "CACHE", cache)
     sim = CuttingSim(config)
@@ -73,7 +73,7 @@ def test_the_cache_is_shared_by_sims_of_one_config_and_keyed_on_the_set_up(cache
 
 
 def test_the_lru_is_bounded_and_drops_the_least_recently_used():
-    c = settled.SettledStateCache(maxsize=2)
+    c = settled.StateCache(maxsize=2)
     c.put("a", 1)
     c.put("b", 2)
     assert c.get("a") == 1  # "b" is now the least recently used
@@ -97,7 +97,7 @@ def test_gymnasium_episodes_from_cached_resets_equal_settled_ones(cache, monkeyp
         return out
 
     task = dict(pinch_mm=(60.0, 50.0), config=SMALL.nominal())
-    monkeypatch.setattr(settled, "CACHE", settled.SettledStateCache(maxsize=0))
+    monkeypatch.setattr(settled, "CACHE", settled.StateCache(maxsize=0))
     ref = episodes(PatternCuttingEnv("H", **task))
     monkeypatch.setattr(settled, "CACHE", cache)
     got = episodes(PatternCuttingEnv("H", **task))

@@ -22,8 +22,9 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
   episode the change in it that the segment makes (later segments taken as ideally cut). It is
   computed in `after_step`; `get_reward` and `get_observation` only read state.
   `visualize_reward=True` tints the scissor red in proportion to the step's deviation.
-- an episode is one segment (`segment=k`, the earlier ones cut first without tension) or the
-  whole contour (`segment=None`); discount 1.
+- an episode is one segment (`segment=k`, the earlier ones cut first without tension, or
+  restored from `mdrlt.branching.PREFIXES` where they were cut before) or the whole contour
+  (`segment=None`); discount 1.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from dm_control.suite import base
 from dm_control.utils import containers
 from dm_env import specs
 
+from mdrlt.branching import cut_prefix
 from mdrlt.config import Config
 from mdrlt.contours import Contour, load_contour, testbed_names
 from mdrlt.episode import Episode
@@ -169,7 +171,7 @@ class TensionTask(base.Task):
         else:
             e.seed, e.trial = int(self.random.randint(2 ** 31 - 1)), 0
         e.reset()
-        e.run(until_stroke=self.first)  # earlier segments: cut without tension
+        cut_prefix(e, self.first)  # earlier segments: cut without tension (or restored)
         self._start_score = (e.partial_symmetric_difference_mm2(self.first)
                              if self.cfg.segment is not None else 0.0)
         self._accumulated = self._reward = 0.0

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mdrlt.branching import cut_prefix
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.pool import TaskPool
@@ -109,6 +110,8 @@ def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tu
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
     policies = [policy if t is not None else None for t in tasks]
+    if job.task.segment is not None:  # the strokes before it hold still: the same every time
+        cut_prefix(ep, job.task.segment)
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
              - ep.partial_symmetric_difference_mm2(job.task.segment)

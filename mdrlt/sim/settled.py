@@ -35,8 +35,9 @@ class _Entry:
     unstable: bool
 
 
-class SettledStateCache:
-    """A bounded, thread-safe LRU of settled states (`maxsize=0`: off, `CuttingSim.settle`)."""
+class StateCache:
+    """A bounded, thread-safe LRU of simulation states (`maxsize=0`: off); `CACHE` holds settled
+    sheets, `mdrlt.branching.PREFIXES` cut prefixes."""
 
     def __init__(self, maxsize: int = 64):
         self.maxsize = maxsize
@@ -72,7 +73,7 @@ class SettledStateCache:
                 self._entries.popitem(last=False)
 
 
-CACHE = SettledStateCache()
+CACHE = StateCache()
 
 
 def setup_key(young_scale: float, mass_scale: float, fixed_pins_mm, grasp_mm) -> tuple:
@@ -83,7 +84,7 @@ def setup_key(young_scale: float, mass_scale: float, fixed_pins_mm, grasp_mm) ->
             None if grasp_mm is None else point(grasp_mm))
 
 
-def settle(sim, key, cache: SettledStateCache | None = None) -> bool:
+def settle(sim, key, cache: StateCache | None = None) -> bool:
     """Settle `sim` (already reset, pinned and grasping as `key` says) for `settle_s`, from the
     cache where it holds `key`; returns True on a hit. A miss steps as `CuttingSim.settle`."""
     cache = CACHE if cache is None else cache

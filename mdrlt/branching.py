@@ -1,0 +1,146 @@
+"""Episodes continued from a snapshot taken between strokes, instead of cut again from the start.
+
+Two users: the order search branches a cut prefix into every plan that shares it, and
+`cut_prefix` keeps the strokes a segment episode cuts before its own (held still, the same in
+every episode of a training run) in a process-wide LRU (`PREFIXES`), so that a later stroke's
+episode costs what its own stroke costs.
+
+A snapshot holds what an episode is between two strokes: the MuJoCo integration state, the
+vertex positions the next cut reads before stepping, the warning counters, the cut sheet
+(`SheetCut`), where the gripper is held and the episode's record of what it cut. Restoring it
+into an episode freshly reset with the same set-up continues exactly as the episode it was
+taken from, bit for bit (tests check it). That needs the pinch slots as the reset left them:
+the gripper may have moved, but no pinch point may change before the snapshot's stroke (a new
+grasp changes model fields a snapshot does not hold), and the tools must be kinematic (arms
+keep controller state in Python).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mdrlt.episode import Episode
+from mdrlt.sim.settled import StateCache
+
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+#: prefixes cut so far, per set-up (`cut_prefix`); `maxsize=0` switches the cache off
+PREFIXES = StateCache(maxsize=32)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """An episode between two strokes (see the module docstring)."""
+
+    state: np.ndarray
+    xpos: np.ndarray
+    warnings: np.ndarray
+    warning_info: np.ndarray
+    unstable: bool
+    stiffness: np.ndarray
+    matid: np.ndarray
+    intact: np.ndarray
+    cut_at: np.ndarray
+    clock: int
+    stroke: int
+    material: tuple[tuple[np.ndarray, ...], ...]
+    cut_log: tuple
+    last_step_error: np.ndarray | None
+    gripper_target: np.ndarray | None  #: where the gripper slot holds its vertex (m)
+    setup: tuple  #: fixed pins and the pinch point of every stroke cut so far (and the next)
+
+
+def _setup(ep: Episode, stroke: int) -> tuple:
+    return ep.plan.fixed_pins, tuple(ep.plan.pinch_for(k) for k in range(stroke + 1))
+
+
+def _check_branchable(ep: Episode, stroke: int):
+    if ep.sim.arms is not None:
+        raise ValueError("episodes with arm-driven tools cannot be branched")
+    if len(set(_setup(ep, stroke)[1])) > 1:
+        raise ValueError("an episode whose pinch point changes before stroke "
+                         f"{stroke} cannot be branched there")
+    if ep.index != 0:
+        raise ValueError("an episode is branched between strokes")
+
+
+def snapshot(ep: Episode) -> Snapshot:
+    """The state of `ep` (between strokes), to continue it, or another episode whose plan
+    shares the strokes cut so far, from there."""
+    _check_branchable(ep, ep.stroke)
+    sim = ep.sim
+    m, d, cut = sim.model, sim.data, sim.cut
+    state = np.empty(mujoco.mj_stateSize(m, _STATE))
+    mujoco.mj_getState(m, d, state, _STATE)
+    err = getattr(ep, "last_step_error_mm", None)
+    held = ep.grasp_point_mm is not None
+    return Snapshot(state, d.flexvert_xpos.copy(), d.warning.number.copy(),
+                    d.warning.lastinfo.copy(), bool(sim.unstable), cut._stiff.copy(),
+                    m.flex_matid.copy(), cut.intact.copy(), cut.cut_at.copy(), cut.clock,
+                    ep.stroke, tuple(tuple(s) for s in ep._material[:ep.stroke]),
+                    tuple(ep.cut_log), None if err is None else err.copy(),
+                    sim.pins.target(sim.gripper_slot) if held else None,
+                    _setup(ep, ep.stroke))
+
+
+def restore(ep: Episode, snap: Snapshot):
+    """Put a freshly reset `ep`, whose plan starts with the snapshot's strokes and set-up, in
+    the state `snapshot` recorded."""
+    _check_branchable(ep, snap.stroke)
+    if _setup(ep, snap.stroke) != snap.setup:
+        raise ValueError("the episode's pins or pinch points differ from the snapshot's")
+    sim = ep.sim
+    m, d, cut = sim.model, sim.data, sim.cut
+    mujoco.mj_setState(m, d, snap.state, _STATE)
+    d.flexvert_xpos[:] = snap.xpos
+    d.warning.number[:] = snap.warnings
+    d.warning.lastinfo[:] = snap.warning_info
+    sim.unstable = snap.unstable
+    cut._stiff[:] = snap.stiffness
+    m.flex_matid[:] = snap.matid
+    cut.intact[:] = snap.intact
+    cut.cut_at[:] = snap.cut_at
+    cut.clock = snap.clock
+    if snap.gripper_target is not None:
+        sim.pins.move(sim.gripper_slot, snap.gripper_target.copy())
+    ep.stroke, ep.index, ep._prev = snap.stroke, 0, None
+    ep._material[:snap.stroke] = [list(s) for s in snap.material]
+    ep.cut_log = list(snap.cut_log)
+    ep.last_step_error_mm = None if snap.last_step_error is None else snap.last_step_error.copy()
+
+
+def _prefix_key(ep: Episode, until: int) -> tuple:
+    """What the strokes before `until` of a freshly reset `ep` are made of."""
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.ascontiguousarray(ep.contour.points, float).tobytes())
+    for k in range(until):
+        h.update(np.ascontiguousarray(ep.trajectory[k], float).tobytes())
+    return (ep.sim.config, ep.config, ep.plan, until, ep.setup_key, h.hexdigest())
+
+
+def cut_prefix(ep: Episode, until: int, cache: StateCache | None = None) -> bool:
+    """Cut a freshly reset `ep` up to stroke `until`, the gripper held still (exactly as
+    `ep.run(until_stroke=until)`), from `cache` (default `PREFIXES`) where the same prefix
+    was cut before; returns True on a hit. Set-ups that cannot be branched are cut."""
+    cache = PREFIXES if cache is None else cache
+    fresh = ep.stroke == 0 and ep.index == 0 and not ep.cut_log and \
+        not ep.gripper_displacement_mm().any()
+    try:
+        _check_branchable(ep, until)
+    except ValueError:
+        fresh = False
+    if until <= 0 or until >= len(ep.trajectory) or cache.maxsize <= 0 or not fresh:
+        ep.run(until_stroke=until)
+        return False
+    key = _prefix_key(ep, until)
+    snap = cache.get(key)
+    if snap is not None:
+        restore(ep, snap)
+        return True
+    ep.run(until_stroke=until)
+    cache.put(key, snapshot(ep))
+    return False
