@@ -96,6 +96,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", type=Path, nargs="+")
     args = ap.parse_args()
+    missing = [str(f) for f in args.folders if not (f / "contours").is_dir()]
+    if missing:
+        raise SystemExit("not a `mdrlt reproduce` folder (no contours/): " + ", ".join(missing))
     results = load(args.folders)
     if not results:
         raise SystemExit("no contour with all six methods finished in " +

@@ -1,0 +1,67 @@
+"""The learned-tensioning targets table (scripts/learning_targets.py) computes what it reports:
+gains over NTB, best-method counts with ties, spreads, SDRLT against SFP at its pinch point."""
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import learning_targets as lt  # noqa: E402
+
+#: mean, std (mm²) per method: shape one has MDRLT-2 and SDRLT tied best, shape two MDRLT-2 best
+SHAPES = {"one": dict(ntb=(100, 10), sfp=(60, 4), stp=(70, 6), sdrlt=(50, 8), mdrlt1=(55, 3),
+                      mdrlt2=(50, 2)),
+          "two": dict(ntb=(200, 20), sfp=(100, 5), stp=(120, 6), sdrlt=(106, 9),
+                      mdrlt1=(90, 4), mdrlt2=(80, 1))}
+
+
+def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",)):
+    for name, methods in SHAPES.items():
+        d = root / "contours" / name
+        (d / "search_sdrlt").mkdir(parents=True)
+        for m, (mean, std) in methods.items():
+            pinch = [10.0, 20.0] if m in ("sfp", "sdrlt") else [0.0, 0.0]
+            (d / f"{m}.json").write_text(json.dumps(dict(
+                mean_symmetric_difference_mm2=mean, std_symmetric_difference_mm2=std,
+                pinch_point=pinch)))
+        (d / "search_sdrlt" / "selection.json").write_text(json.dumps(dict(
+            policies=list(policies))))
+    (root / "contours" / "unfinished").mkdir()  # no method finished: left out
+
+
+def test_the_targets_are_computed_from_the_method_results(tmp_path):
+    write_run(tmp_path)
+    results = lt.load([tmp_path])
+    assert sorted(results) == ["one", "two"]
+    lines = lt.targets(results)
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
+    # gains: sdrlt (.5 + .47) / 2, sfp (.4 + .5) / 2; mdrlt2 (.5 + .6) / 2
+    assert "+0.485" in rows["sdrlt"] and "+0.450" in rows["sfp"] and "+0.550" in rows["mdrlt2"]
+    assert "2 of 2" in rows["mdrlt2"] and "1 of 2" in rows["sdrlt"]  # the tie counts for both
+    assert rows["mdrlt2"].endswith("| 1.5 |")  # mean spread
+    assert rows["SDRLT ≥ SFP + .05"].endswith("| missed |")  # +.035 over SFP
+    assert rows["MDRLT-2 ≥ .55"].endswith("| met |")
+    assert rows["MDRLT-2 lowest spread of the learned methods"].endswith("| met |")
+
+
+def test_sdrlt_against_sfp_counts_wins_and_losses_beyond_the_spread(tmp_path):
+    write_run(tmp_path, policies=[None])
+    lines, counts = lt.per_shape(lt.load([tmp_path]))
+    assert counts == dict(better=1, worse=["two"])  # 106 > 100 + 5
+    assert any("| one |" in line and "no (holds still)" in line for line in lines)
+    assert "at SFP's pinch point on 2" in lines[-1]
+
+
+def test_folders_without_a_finished_contour_are_refused(tmp_path, monkeypatch, capsys):
+    (tmp_path / "contours").mkdir()
+    monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path)])
+    with pytest.raises(SystemExit, match="no contour with all six methods"):
+        lt.main()
+
+
+def test_a_folder_that_is_not_a_reproduction_is_named(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path / "nowhere")])
+    with pytest.raises(SystemExit, match="nowhere"):
+        lt.main()
