@@ -1,16 +1,18 @@
 """Reproduce the seed's evaluation: every method on every contour with the same trials, then
 Table 1, Fig. 8 (mean relative improvement over NTB) and Fig. 9 (reliability).
 
-Output directory: `contours/<name>/<method>.json` (each method's trials, written when done, so
-rerunning resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search runs),
-`contours/<name>/settings.json` (what produced them: a rerun with other settings is refused,
-see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+Output directory: `contours/<name>/<method>.json` (each method's trials and seconds, `wall_s`,
+written when done, so rerunning resumes; a damaged one is redone),
+`contours/<name>/search_<method>/` (search runs), `contours/<name>/settings.json` (what
+produced them: a rerun with other settings is refused, see `mdrlt.rundir`), `table1.csv`,
+`table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -50,6 +52,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = out / "contours" / contour.name / f"{method}.json"
     if (res := finished(path)) is not None:
         return res
+    start = time.perf_counter()
     if method in BASELINES:
         run = run_baseline(contour, method, trials, seed, config,
                            candidates=BASELINE_CANDIDATES[profile], quiet=quiet)
@@ -59,7 +62,8 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
         run_search(contour, method, search_dir, profile, seed, config, workers, executor,
                    ray_address, quiet)
         run = cut_with_run(contour, search_dir, method, trials, seed, config)
-    res = run.to_json()
+    # wall_s: this sitting's seconds (a method resumed part-way counts what was left)
+    res = {**run.to_json(), "wall_s": round(time.perf_counter() - start, 1)}
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, res)
     return res
