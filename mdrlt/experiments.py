@@ -13,7 +13,6 @@ from __future__ import annotations
 import csv
 import json
 import time
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +23,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
                             PROFILES)
-from mdrlt.rundir import claim, contour_settings, finished, write_json
+from mdrlt.rundir import claim, contour_settings, finished, record, write_json
 
 
 def resolve_contours(specs: list[str]) -> list[Contour]:
@@ -73,7 +72,7 @@ def profile_settings(profile: str) -> dict:
     """A profile's name and sizes, as run directories record them."""
     if profile not in PROFILES:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
-    return dict(name=profile, search=asdict(PROFILES[profile]),
+    return dict(name=profile, search=record(PROFILES[profile]),
                 baseline_candidates=BASELINE_CANDIDATES[profile])
 
 

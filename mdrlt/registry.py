@@ -5,6 +5,7 @@ here (nothing heavy is imported)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 BASELINES = ("ntb", "sfp", "stp")
 LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")  #: the search variants
@@ -72,6 +73,25 @@ class SearchProfile:
     #: (`SELECTION_TRIAL0` on: disjoint from evaluation trials), so that a gain on the one
     #: training sheet that does not carry over to varied sheets is not kept
     selection_trials: int = 0
+    #: continuous target offsets, finalists > 0: before training, a finalist searches the
+    #: constant offset it holds best on the nominal episode, on a `base_grid` x `base_grid`
+    #: grid of +-`base_radius_mm` (holding still included; `search.jobs.best_base_offset`),
+    #: and its policy learns a residual pull around it (`TensionTaskConfig.base_offset_mm`);
+    #: 0: around holding still
+    base_grid: int = 0
+    base_radius_mm: float = 4.0
+    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_grid", "base_radius_mm")
+
+    def base_offsets(self) -> tuple[tuple[float, float], ...]:
+        """The grid a finalist's base offset is searched on (mm), holding still first; ()
+        without a base search."""
+        if self.base_grid < 2:
+            return ()
+        r, n = self.base_radius_mm, self.base_grid
+        v = [round(-r + 2 * r * i / (n - 1), 9) + 0.0 for i in range(n)]
+        grid = sorted(((x, y) for x in v for y in v), key=lambda o: o != (0.0, 0.0))
+        return tuple(grid if (0.0, 0.0) in grid else [(0.0, 0.0), *grid])
 
     def train_config(self, seed: int = 0, **kw):
         """The `TrainConfig` its policies train with (one environment each, unless `kw`)."""
@@ -114,6 +134,14 @@ PROFILES = {
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                             still_start=True, finalists=1, keep="best", selection_trials=5),
+    # "ranked", each finalist's policy a residual pull around the best constant offset of a
+    # 5 x 5 grid of +-4 mm (the tension oracle's grid, docs/calibration.md), searched on the
+    # nominal episode before training (docs/learning.md)
+    "residual": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10,
+                              batch=500, max_combinations=16, discrete=False, offset_mm=8.0,
+                              log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
+                              still_start=True, finalists=1, keep="best", selection_trials=5,
+                              base_grid=5, base_radius_mm=4.0),
     # the previous default: the seed's candidate counts, every candidate scored by the shared
     # pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each stroke
     # fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
@@ -131,4 +159,4 @@ PROFILES = {
 }
 DEFAULT_PROFILE = "ranked"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, ranked=10, shared=10, trained=10, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=10, paper=30)

@@ -15,6 +15,7 @@ import json
 import os
 import shutil
 import tempfile
+from dataclasses import asdict, fields
 from pathlib import Path
 from typing import Mapping
 
@@ -106,6 +107,18 @@ def check_out_dir(path, flag: str = "--out") -> Path:
 
 
 # ------------------------------------------------------------- run directories
+def record(obj) -> dict:
+    """A settings dataclass as run directories record it: `asdict`, less the fields it names in
+    its `LATER_FIELDS` while they hold their default (fields added after runs were recorded
+    without them: those runs still resume)."""
+    later = getattr(obj, "LATER_FIELDS", ())
+    out = asdict(obj)
+    for f in fields(obj):
+        if f.name in later and getattr(obj, f.name) == f.default:
+            out.pop(f.name)
+    return out
+
+
 def contour_settings(contour, **settings) -> dict:
     """The settings of a run on `contour`: its name and exact shape, and `settings`."""
     return dict(contour=contour.name, contour_points=np.round(contour.points, 6).tolist(),

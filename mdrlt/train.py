@@ -32,7 +32,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.registry import MOST_LIKELY_ACTION
-from mdrlt.rundir import claim, contour_settings, finished, write_json as _write_json
+from mdrlt.rundir import claim, contour_settings, finished, record, write_json as _write_json
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ class TrainConfig:
 
 
 def _task_json(task: TensionTaskConfig) -> dict:
-    return asdict(task)
+    return record(task)
 
 
 _RUN_ONLY = ("n_envs", "vec_env")  # settings that do not change what is learned

@@ -24,11 +24,13 @@ from shapes import JsonLines, cli, contour_paths, sfp_plan
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
+from mdrlt.episode import Episode
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.methods import evaluate
 from mdrlt.policies import hold_still
 from mdrlt.registry import PROFILES
-from mdrlt.search.jobs import CandidateJob, beats_start, candidate_score, selection_scores
+from mdrlt.search.jobs import (CandidateJob, base_offset, beats_start, candidate_score,
+                              selection_scores)
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
 
@@ -69,6 +71,10 @@ ROWS = {
     "ranked_kl0.03": ({**RANKED, "step_size": 0.03}, TARGET8, False),
     "ranked_std2": ({**RANKED, "log_std_init": -2.0}, TARGET8, False),
 }
+#: rows whose policy learns a residual pull around the constant offset (of this grid, mm) that
+#: cuts the nominal sheet best (`search.jobs.best_base_offset`; the "residual" profile's)
+BASED = {"ranked_residual": PROFILES["residual"].base_offsets()}
+ROWS["ranked_residual"] = (RANKED, TARGET8, False)
 #: rows whose policy is kept only where it beats holding still on the mean of this many
 #: varied selection trials (the search's finalist rule, `SearchProfile.selection_trials`)
 GATED = {row: PROFILES["ranked"].selection_trials for row in ROWS if row.startswith("ranked")}
@@ -90,6 +96,13 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
     if args.iterations:
         tcfg = replace(tcfg, iterations=args.iterations)
     out = args.runs / row / c.name / f"seed{seed}"
+    base = {}
+    if row in BASED:  # searched on the nominal sheet, kept beside the run (resumable)
+        job = CandidateJob(c, task, tcfg, str(out), args.seed, 0, base_grid=BASED[row])
+        task = replace(task, base_offset_mm=base_offset(job, out))
+        steps = len(np.vstack(Episode(c, plan, cfg.nominal()).strokes)) / task.points_per_action
+        base = dict(base_offset_mm=list(task.base_offset_mm),
+                    base_search_env_steps=int(round(steps * (len(BASED[row]) - 1))))
     train_policy(c, task, tcfg, out, quiet=True)
     ev_task = replace(task, config=cfg)
     gate = {}
@@ -121,7 +134,7 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
                 sfp_std=round(float(np.std(sfp)), 3),
                 **{f"{m}_mm2": round(float(np.mean(v)), 3) for m, v in scores.items()},
                 **{f"{m}_std": round(float(np.std(v)), 3) for m, v in scores.items()},
-                **gate, entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
+                **gate, **base, entropy=[float(r["entropy"]) for r in prog if "entropy" in r],
                 nominal_mm2=[float(r["nominal_score_mm2"]) for r in prog
                              if r.get("nominal_score_mm2")],
                 train_wall_s=round(sum(float(r["wall_s"]) for r in prog), 1))

@@ -8,9 +8,9 @@ keywords: the fields of `TensionTaskConfig`, `environment_kwargs` and `random`.
 MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2):
 - actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
   "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`, or continuous
-  target offsets from the grasp point (`offset_mm`, approached at `move_mm` per action); a
-  move that would take the gripper beyond `max_gripper_displacement_mm` from its grasp point
-  is ignored.
+  target offsets from the grasp point (`offset_mm` around `base_offset_mm`, approached at
+  `move_mm` per action); a move that would take the gripper beyond
+  `max_gripper_displacement_mm` from its grasp point is ignored.
 - observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
   rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
   from its planned rest position), `lookahead` (the next trajectory points relative to the
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import collections
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 import numpy as np
 import shapely
@@ -77,10 +78,16 @@ class TensionTaskConfig:
     #: blade-to-grasp line, its left normal), so that "pull away from the scissor" is one
     #: action wherever the pinch point is
     offset_frame: str = "sheet"
+    #: target offsets only: the offset (mm, sheet plane) that an action of 0 holds, so that a
+    #: policy whose mean starts at 0 holds it and learns a residual pull around it (a search
+    #: finds it: `mdrlt.search.jobs.best_base_offset`)
+    base_offset_mm: tuple[float, float] = (0.0, 0.0)
     #: observe where the grasp point and the nearest fixed pin are relative to the blade
     #: (`site`): what a policy shared across pinch points and contours needs to see
     site_obs: bool = False
     config: Config = field(default_factory=Config)
+    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_offset_mm",)
 
 
 class Physics(engine.Physics):
@@ -192,7 +199,7 @@ class TensionTask(base.Task):
             move = _MOVES[int(action) + (0 if self.cfg.stay else 1)] * self.cfg.move_mm
         elif self.cfg.offset_mm > 0:
             move = self._frame(e) @ np.clip(np.asarray(action, float), -1, 1) \
-                * self.cfg.offset_mm - here
+                * self.cfg.offset_mm + self.cfg.base_offset_mm - here
             n = np.linalg.norm(move)
             move *= min(1.0, self.cfg.move_mm / n) if n > 0 else 0.0
         else:

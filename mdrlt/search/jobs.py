@@ -41,6 +41,9 @@ class CandidateJob:
     init_policy: str | None = None
     selection_trials: int = 0
     selection_config: Config | None = None
+    #: with `train`: offsets (mm) to search the task's base offset on before training
+    #: (`best_base_offset`; () keeps the task's)
+    base_grid: tuple = ()
 
     @property
     def policy(self) -> Path | None:
@@ -67,6 +70,8 @@ def run_candidate(job: CandidateJob) -> dict:
         return {**res, "resumed": True}
     summary = None
     out.mkdir(parents=True, exist_ok=True)
+    if job.train is not None and job.base_grid:
+        job = replace(job, task=replace(job.task, base_offset_mm=base_offset(job, out)))
     if job.train is not None:
         on = (TaskPool(((job.contour, job.task),)), None) if job.init_policy else \
             (job.contour, job.task)
@@ -75,12 +80,48 @@ def run_candidate(job: CandidateJob) -> dict:
     score, unstable = candidate_score(job, policy, nominal(job.task.config), 0)
     res = dict(index=job.index, segment=job.task.segment, pinch_mm=list(job.task.pinch_mm),
                score_mm2=score, unstable=unstable, training=summary)
+    if job.base_grid:
+        res["base_offset_mm"] = list(job.task.base_offset_mm)
     if job.train is not None and job.selection_trials:
         start, = load_policies([job.init_policy])
         res.update(selection_scores(job, policy, start, job.selection_config,
                                     job.selection_trials))
     write_json(done, res)
     return {**res, "resumed": False}
+
+
+class HoldBase:
+    """A policy whose most likely action is 0: with target-offset actions it holds the task's
+    base offset (approached at `move_mm` per action, as a policy starting there does)."""
+
+    def predict(self, obs, deterministic: bool = True):
+        return np.zeros(2, np.float32), None
+
+
+def best_base_offset(job: CandidateJob, grid, config: Config) -> tuple[tuple[float, float], dict]:
+    """The offset of `grid` that, held by `HoldBase`, cuts the candidate's episode of `config`
+    (trial 0) best; the first on ties (grids list holding still first), and the scores."""
+    scores = {}
+    for o in grid:
+        o = (float(o[0]), float(o[1]))
+        still = o == (0.0, 0.0)
+        task = replace(job.task, base_offset_mm=o)
+        s, unstable = candidate_score(replace(job, task=task), None if still else HoldBase(),
+                                      config, 0)
+        scores[o] = ranking_score(s, unstable)
+    return min(scores, key=scores.get), scores
+
+
+def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
+    """The job's base offset, searched on its nominal episode (kept beside its training run,
+    in `<out>_base.json`)."""
+    path = out.with_name(f"{out.name}_base.json")
+    if (res := finished(path)) is None or res.get("grid") != [list(o) for o in job.base_grid]:
+        best, scores = best_base_offset(job, job.base_grid, nominal(job.task.config))
+        res = dict(grid=[list(o) for o in job.base_grid], base_offset_mm=list(best),
+                   scores_mm2=[scores[(float(x), float(y))] for x, y in job.base_grid])
+        write_json(path, res)
+    return tuple(res["base_offset_mm"])
 
 
 def selection_scores(job: CandidateJob, policy, start, config: Config, trials: int) -> dict:

@@ -12,7 +12,8 @@ Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
 4. final: the best combination, with the fixed pins.
 SDRLT: one "segment" (the whole contour), candidates anywhere on the sheet away from it.
 
-Run directory: `manifest.json`, `candidates/S_NN/` (a training run and `result.json` each),
+Run directory: `manifest.json`, `candidates/S_NN/` (a training run and `result.json` each;
+a finalist's base offset search, where its profile has one, in `train_base.json`),
 `combinations/*.json`, `selection.json`. Rerunning the same command resumes.
 """
 
@@ -22,7 +23,7 @@ import itertools
 import json
 import shutil
 import subprocess
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,7 @@ from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run,
     run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score
-from mdrlt.rundir import write_json
+from mdrlt.rundir import record, write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
 
@@ -96,14 +97,15 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
             per_stroke.append([_pt(mesh, v) for v in c])
     return dict(variant=variant, contour=contour.name,
                 contour_points=np.round(contour.points, 6).tolist(), closed=contour.closed,
-                seed=seed, profile=asdict(profile), config=config.to_dict(),
+                seed=seed, profile=record(profile), config=config.to_dict(),
                 order=list(plan.order), reversed=plan.reverse,
                 fixed_pins=[_pt(mesh, v) for v in pins], drawn=drawn, candidates=per_stroke)
 
 
-def _task(manifest: dict, pinch, segment, config: Config) -> TensionTaskConfig:
+def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0)) -> TensionTaskConfig:
     prof = manifest.get("profile", {})  # runs made before profiles carried the action model
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
+                             base_offset_mm=(float(base[0]), float(base[1])),
                              move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
                              offset_mm=prof.get("offset_mm", 0.0),
                              site_obs=prof.get("policy") == "shared",
@@ -160,8 +162,8 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
     trained = 0 if ranked else len(jobs)
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
-            per_stroke, prof.finalists, train, prof.selection_trials, config, executor,
-            workers, ray_address,
+            per_stroke, prof.finalists, train, prof.selection_trials, prof.base_offsets(),
+            config, executor, workers, ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
@@ -193,6 +195,7 @@ def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_P
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
         fixed_pins=manifest["fixed_pins"],
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
+        base_offsets_mm=[list(j.task.base_offset_mm) for j in chosen],
         policies=[_str(j.policy and j.policy.relative_to(out)) for j in chosen],
         order=manifest["order"], reversed=manifest["reversed"],
         policy=prof.policy, candidates_scored=len(jobs),
@@ -209,23 +212,29 @@ def _str(path) -> str | None:
 
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
-                     config: Config, executor, workers, ray_address, what: str, quiet: bool):
+                     base_grid: tuple, config: Config, executor, workers, ray_address, what: str,
+                     quiet: bool):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
     only where it scores better on the nominal episode and (`selection_trials` > 0) on the
-    mean of that many varied selection trials of `config`. Returns the updated per-stroke
+    mean of that many varied selection trials of `config`. With a `base_grid`, a finalist's
+    policy learns a residual pull around the best offset of the grid (`jobs.best_base_offset`),
+    and its task holds that offset wherever the policy is kept. Returns the updated per-stroke
     (job, result) lists and the number of policies trained."""
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
-                    out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
+                    base_grid=base_grid, out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         before = out[k][i][1]
         if beats_start(res, before):
+            if "base_offset_mm" in res:
+                job = replace(job, task=replace(job.task,
+                                                base_offset_mm=tuple(res["base_offset_mm"])))
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
     return out, len(jobs)
 
@@ -255,7 +264,10 @@ def load_run(contour: Contour, run_dir, method: str, config: Config | None = Non
     n = len(man["order"])
     whole = method == "sdrlt"
     pinches = sel["pinch_points"] * (n if whole else 1)
-    tasks = [_task(man, p, None if whole else k, config) for k, p in enumerate(pinches)]
+    bases = sel.get("base_offsets_mm", [(0.0, 0.0)] * len(sel["pinch_points"])) * \
+        (n if whole else 1)  # searches before base offsets held still around the pinch
+    tasks = [_task(man, p, None if whole else k, config, b)
+             for k, (p, b) in enumerate(zip(pinches, bases))]
     dirs = [None if d is None else run / d for d in (sel["policies"] * (n if whole else 1))]
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
                    tuple(tuple(p) for p in pinches))
