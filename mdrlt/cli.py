@@ -107,8 +107,9 @@ def _method_cost(contour, method: str, trials: int, candidates: int, profile: st
         policies = prof.policies_trained(method, n)
         scored = m * (1 if method == "sdrlt" else n)
         combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
+        base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=scored + policies + combos)
+                    episodes=scored + policies + combos + base)
     return cost
 
 
@@ -290,11 +291,18 @@ def cmd_train(args) -> int:
     if args.workers:
         given["n_envs"] = args.workers
     cfg = prof.train_config(args.seed, **given) if prof else TrainConfig(seed=args.seed, **given)
-    check_out_dir(args.out)
+    out = check_out_dir(args.out)
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
+    grid = prof.base_offsets() if prof else ()
     _say_cost(args, f"{c.name} TRPO", Counter(
-        episodes=0, policies=1, steps=cfg.iterations * cfg.batch))
+        episodes=max(len(grid) - 1, 0), policies=1, steps=cfg.iterations * cfg.batch))
+    if grid:  # like the profile's finalists: a residual pull around the best held offset
+        from dataclasses import replace
+
+        from mdrlt.search.jobs import CandidateJob, base_offset
+        job = CandidateJob(c, task, cfg, str(out), args.seed, 0, base_grid=grid)
+        task = replace(task, base_offset_mm=base_offset(job, out))
     summary = train_policy(c, task, cfg, args.out, quiet=args.json, overwrite=args.overwrite)
     print(json.dumps(summary) if args.json else
           f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "
@@ -444,8 +452,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--segment", type=int, help="learn on this segment only (cutting order)")
     tr.add_argument("--profile", choices=list(PROFILES),
                     help="train like this search profile's policies (action model, TRPO "
-                         "settings; e.g. ranked, the default's); default: the seed's MDP "
-                         "(5-way 1 mm moves) and settings")
+                         "settings, residual's base offset search beside --out; e.g. ranked, "
+                         "the default's); default: the seed's MDP (5-way 1 mm moves) and "
+                         "settings")
     d = PROFILES["paper"]  # the seed's settings, TrainConfig's defaults
     tr.add_argument("--iterations", type=int,
                     help=f"default: the profile's, else the seed's {d.iterations}")

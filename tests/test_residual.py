@@ -77,3 +77,16 @@ def test_a_residual_search_records_the_base_offsets_its_evaluation_holds(tmp_pat
     nominal = multipoint.cut_with_run(c, out, variant, trials=1, seed=0, config=SMALL.nominal())
     assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(
         sel["best_symmetric_difference_mm2"], abs=1e-3)  # the evaluation holds the same pulls
+
+
+def test_train_with_the_residual_profile_searches_its_base_offset_first(tmp_path, capsys,
+                                                                       monkeypatch):
+    from mdrlt.cli import main
+    monkeypatch.setitem(PROFILES, "residual", replace(PROFILES["residual"], base_grid=2))
+    out = tmp_path / "t"
+    assert main(["train", "H", "--pinch", "60", "50", "--profile", "residual", "--iterations",
+                 "1", "--batch", "40", "--out", str(out), "--json"]) == 0
+    base = json.loads((tmp_path / "t_base.json").read_text())
+    assert len(base["grid"]) == 5  # holding still and the 4 corners
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["task"].get("base_offset_mm", [0.0, 0.0]) == base["base_offset_mm"]

@@ -120,6 +120,7 @@ def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
         best, scores = best_base_offset(job, job.base_grid, nominal(job.task.config))
         res = dict(grid=[list(o) for o in job.base_grid], base_offset_mm=list(best),
                    scores_mm2=[scores[(float(x), float(y))] for x, y in job.base_grid])
+        path.parent.mkdir(parents=True, exist_ok=True)
         write_json(path, res)
     return tuple(res["base_offset_mm"])
 
