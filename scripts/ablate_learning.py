@@ -29,8 +29,8 @@ from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.methods import evaluate
 from mdrlt.policies import hold_still
 from mdrlt.registry import PROFILES
-from mdrlt.search.jobs import (CandidateJob, base_offset, beats_start, candidate_score,
-                              selection_scores)
+from mdrlt.search.jobs import (CandidateJob, HoldBase, base_offset, beats_start,
+                              candidate_score, selection_scores)
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig, evaluate_policy, load_policy, read_progress, train_policy
 
@@ -128,6 +128,9 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
         res = evaluate_policy(load_policy(path), c, ev_task, args.trials, args.seed,
                               deterministic=det)
         scores[mode] = [r.symmetric_difference_mm2 for r in res]
+    if base:  # the searched offset alone, held as the untrained policy holds it
+        res = evaluate_policy(HoldBase(), c, ev_task, args.trials, args.seed)
+        scores["base_only"] = [r.symmetric_difference_mm2 for r in res]
     prog = read_progress(out)
     return dict(shape=f"{row}/{c.name}/{seed}", row=row, contour=c.name, closed=c.closed,
                 seed=seed, sfp_mm2=round(float(np.mean(sfp)), 3),
@@ -145,7 +148,7 @@ def summarize(rows: list[dict]) -> dict:
     for name in dict.fromkeys(r["row"] for r in rows):
         rs = [r for r in rows if r["row"] == name]
         s = {}
-        for mode in ("sampled", "most_likely", "last_most_likely"):
+        for mode in ("sampled", "most_likely", "last_most_likely", "base_only"):
             if any(f"{mode}_mm2" not in r for r in rs):
                 continue
             ratio = [r[f"{mode}_mm2"] / r["sfp_mm2"] for r in rs]
@@ -223,9 +226,10 @@ def main():
     ap.add_argument("--per-shape", metavar="ROW",
                     help="with --markdown: ROW's table shape by shape (seeds averaged)")
     ap.add_argument("--mode", default="most_likely",
-                    choices=["most_likely", "sampled", "last_most_likely"],
+                    choices=["most_likely", "sampled", "last_most_likely", "base_only"],
                     help="with --per-shape: which evaluation (last_most_likely: the last "
-                         "checkpoint of a keep-best row)")
+                         "checkpoint of a keep-best row; base_only: a residual row's searched "
+                         "offset held without its policy)")
     ap.add_argument("--anchors-only", action="store_true",
                     help="with --markdown: only the Berkeley anchor shapes (pts_*)")
     ap.add_argument("--most-likely-only", action="store_true",
