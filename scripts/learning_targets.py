@@ -7,7 +7,7 @@ and how often it is best (ties count for each tied method), the learned methods'
 MDRLT-1 against SDRLT. Prints markdown; folders' contours are pooled (e.g. two halves of one
 evaluation run side by side).
 
-Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b
+Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b [--contours pts_3 pts_7]
 """
 
 from __future__ import annotations
@@ -95,11 +95,15 @@ def targets(results: dict) -> list[str]:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", type=Path, nargs="+")
+    ap.add_argument("--contours", nargs="+", metavar="NAME",
+                    help="only these contours (e.g. those another evaluation has finished)")
     args = ap.parse_args()
     missing = [str(f) for f in args.folders if not (f / "contours").is_dir()]
     if missing:
         raise SystemExit("not a `mdrlt reproduce` folder (no contours/): " + ", ".join(missing))
     results = load(args.folders)
+    if args.contours:
+        results = {k: v for k, v in results.items() if k in args.contours}
     if not results:
         raise SystemExit("no contour with all six methods finished in " +
                          ", ".join(map(str, args.folders)))

@@ -65,3 +65,11 @@ def test_a_folder_that_is_not_a_reproduction_is_named(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path / "nowhere")])
     with pytest.raises(SystemExit, match="nowhere"):
         lt.main()
+
+
+def test_contours_can_be_restricted_to_a_subset(tmp_path, monkeypatch, capsys):
+    write_run(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path), "--contours", "two"])
+    lt.main()
+    out = capsys.readouterr().out
+    assert out.startswith("1 contours: two") and "| one |" not in out
