@@ -88,9 +88,9 @@ class SearchProfile:
         without a base search."""
         if self.base_grid < 2:
             return ()
-        r, n = self.base_radius_mm, self.base_grid
-        v = [round(-r + 2 * r * i / (n - 1), 9) + 0.0 for i in range(n)]
-        grid = sorted(((x, y) for x in v for y in v), key=lambda o: o != (0.0, 0.0))
+        from mdrlt.policies.oracle import offset_grid  # the tension oracle's grid
+        grid = sorted(offset_grid(self.base_radius_mm, self.base_grid),
+                      key=lambda o: o != (0.0, 0.0))
         return tuple(grid if (0.0, 0.0) in grid else [(0.0, 0.0), *grid])
 
     def train_config(self, seed: int = 0, **kw):

@@ -48,7 +48,7 @@ def shape_row(path: str, cfg: Config, args) -> dict:
         trials[name] = [round(r.symmetric_difference_mm2, 3) for r in res]
     mean = {k: float(np.mean(v)) for k, v in trials.items()}
     return dict(shape=c.name, closed=c.closed, strokes=len(plan.order),
-                pinch_mm=[round(x, 3) for x in pinch], constant_offset_mm=list(const),
+                pinch_mm=[round(x, 3) for x in plan.pinch_for(0)], constant_offset_mm=list(const),
                 per_stroke_offsets_mm=[list(o) for o in seq],
                 nominal_mm2=dict(hold=round(table[(0.0, 0.0)], 3) if (0.0, 0.0) in table else None,
                                  constant=round(table[const], 3), per_stroke=round(seq_score, 3)),
