@@ -20,13 +20,11 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from mdrlt.episode import Episode
+from mdrlt.sim import settled
 from mdrlt.sim.settled import StateCache
-
-_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 #: prefixes cut so far, per set-up (`cut_prefix`); `maxsize=0` switches the cache off
 PREFIXES = StateCache(maxsize=32)
@@ -36,11 +34,8 @@ PREFIXES = StateCache(maxsize=32)
 class Snapshot:
     """An episode between two strokes (see the module docstring)."""
 
-    state: np.ndarray
+    sim: settled.SimState  #: integration state, warning counters, instability
     xpos: np.ndarray
-    warnings: np.ndarray
-    warning_info: np.ndarray
-    unstable: bool
     stiffness: np.ndarray
     matid: np.ndarray
     intact: np.ndarray
@@ -58,14 +53,21 @@ def _setup(ep: Episode, stroke: int) -> tuple:
     return ep.plan.fixed_pins, tuple(ep.plan.pinch_for(k) for k in range(stroke + 1))
 
 
-def _check_branchable(ep: Episode, stroke: int):
+def _not_branchable(ep: Episode, stroke: int) -> str | None:
+    """Why `ep` cannot be branched at `stroke` (None: it can)."""
     if ep.sim.arms is not None:
-        raise ValueError("episodes with arm-driven tools cannot be branched")
+        return "episodes with arm-driven tools cannot be branched"
     if len(set(_setup(ep, stroke)[1])) > 1:
-        raise ValueError("an episode whose pinch point changes before stroke "
-                         f"{stroke} cannot be branched there")
+        return f"an episode whose pinch point changes before stroke {stroke} cannot be " \
+            "branched there"
     if ep.index != 0:
-        raise ValueError("an episode is branched between strokes")
+        return "an episode is branched between strokes"
+    return None
+
+
+def _check_branchable(ep: Episode, stroke: int):
+    if (why := _not_branchable(ep, stroke)) is not None:
+        raise ValueError(why)
 
 
 def snapshot(ep: Episode) -> Snapshot:
@@ -73,14 +75,11 @@ def snapshot(ep: Episode) -> Snapshot:
     shares the strokes cut so far, from there."""
     _check_branchable(ep, ep.stroke)
     sim = ep.sim
-    m, d, cut = sim.model, sim.data, sim.cut
-    state = np.empty(mujoco.mj_stateSize(m, _STATE))
-    mujoco.mj_getState(m, d, state, _STATE)
+    cut = sim.cut
     err = getattr(ep, "last_step_error_mm", None)
     held = ep.grasp_point_mm is not None
-    return Snapshot(state, d.flexvert_xpos.copy(), d.warning.number.copy(),
-                    d.warning.lastinfo.copy(), bool(sim.unstable), cut._stiff.copy(),
-                    m.flex_matid.copy(), cut.intact.copy(), cut.cut_at.copy(), cut.clock,
+    return Snapshot(settled.capture(sim), sim.data.flexvert_xpos.copy(), cut._stiff.copy(),
+                    sim.model.flex_matid.copy(), cut.intact.copy(), cut.cut_at.copy(), cut.clock,
                     ep.stroke, tuple(tuple(s) for s in ep._material[:ep.stroke]),
                     tuple(ep.cut_log), None if err is None else err.copy(),
                     sim.pins.target(sim.gripper_slot) if held else None,
@@ -93,15 +92,11 @@ def restore(ep: Episode, snap: Snapshot):
     _check_branchable(ep, snap.stroke)
     if _setup(ep, snap.stroke) != snap.setup:
         raise ValueError("the episode's pins or pinch points differ from the snapshot's")
-    sim = ep.sim
-    m, d, cut = sim.model, sim.data, sim.cut
-    mujoco.mj_setState(m, d, snap.state, _STATE)
-    d.flexvert_xpos[:] = snap.xpos
-    d.warning.number[:] = snap.warnings
-    d.warning.lastinfo[:] = snap.warning_info
-    sim.unstable = snap.unstable
+    sim, cut = ep.sim, ep.sim.cut
+    settled.restore(sim, snap.sim)
+    sim.data.flexvert_xpos[:] = snap.xpos
     cut._stiff[:] = snap.stiffness
-    m.flex_matid[:] = snap.matid
+    sim.model.flex_matid[:] = snap.matid
     cut.intact[:] = snap.intact
     cut.cut_at[:] = snap.cut_at
     cut.clock = snap.clock
@@ -127,13 +122,12 @@ def cut_prefix(ep: Episode, until: int, cache: StateCache | None = None) -> bool
     `ep.run(until_stroke=until)`), from `cache` (default `PREFIXES`) where the same prefix
     was cut before; returns True on a hit. Set-ups that cannot be branched are cut."""
     cache = PREFIXES if cache is None else cache
+    if until <= 0:  # nothing before the first stroke (a whole-contour episode)
+        return False
     fresh = ep.stroke == 0 and ep.index == 0 and not ep.cut_log and \
         not ep.gripper_displacement_mm().any()
-    try:
-        _check_branchable(ep, until)
-    except ValueError:
-        fresh = False
-    if until <= 0 or until >= len(ep.trajectory) or cache.maxsize <= 0 or not fresh:
+    if until >= len(ep.trajectory) or cache.maxsize <= 0 or not fresh or \
+            _not_branchable(ep, until) is not None:
         ep.run(until_stroke=until)
         return False
     key = _prefix_key(ep, until)

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from shapes import cli
 
 from mdrlt import branching
 from mdrlt.config import Config
@@ -77,11 +78,10 @@ def main():
     ap.add_argument("--train", type=int, default=0, metavar="STEPS",
                     help="also time one TRPO policy of STEPS env steps on the last stroke")
     args = ap.parse_args()
+    if min(args.episodes, args.repeats) < 1 or args.train < 0:
+        raise MdrltError("--episodes and --repeats must be at least 1, --train at least 0")
     torch.set_num_threads(1)
-    try:
-        contour = load_contour(args.contour)
-    except MdrltError as e:
-        sys.exit(f"bench_prefix_cache: {e}")
+    contour = load_contour(args.contour)
     config = Config().nominal()
     plan, _ = choose_order(contour, config, quiet=True)
     pinch = tuple(args.pinch) if args.pinch else None  # None: the task's default
@@ -115,4 +115,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

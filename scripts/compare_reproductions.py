@@ -8,10 +8,16 @@ same, and how long did each take? Prints one JSON object.
   folders, before any work) to the last method result, over that side's folders; a side
   stopped and resumed counts the pause too;
 - `wall_s` per side and method: the sum of the methods' own `wall_s` (recorded since the
-  prefix cache landed; absent in older folders).
+  prefix cache landed; absent in older folders), over the contours that side finished all six
+  methods of;
+- `method_s`: each method's seconds from the result files' times (since the method before it
+  in the contour's order finished; NTB has no such mark), for the pairs finished in both;
+  clock times of whatever else shared the machine;
+- `--markdown`: instead, the table of mean scores (mm²) old → new of the contours both sides
+  finished.
 
 A side's folders are pooled (e.g. two halves of one evaluation run side by side).
-Usage: python scripts/compare_reproductions.py --old runs/a runs/b --new runs/c runs/d
+Usage: python scripts/compare_reproductions.py --old runs/a runs/b --new runs/c runs/d [--markdown]
 """
 
 from __future__ import annotations
@@ -20,27 +26,51 @@ import argparse
 import json
 from pathlib import Path
 
+from shapes import cli
+
+from mdrlt.errors import MdrltError
+from mdrlt.rundir import finished
+
 METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
 
 
-def load(folders: list[Path]) -> tuple[dict, dict]:
-    """({(contour, method): result}, {folder: span_s})."""
-    results, spans = {}, {}
+def load(folders: list[Path]) -> tuple[dict, dict, dict]:
+    """({(contour, method): result}, {folder: span_s}, {(contour, method): method_s})."""
+    results, spans, times = {}, {}, {}
     for f in folders:
         if not (f / "contours").is_dir():
-            raise SystemExit(f"{f}: not a `mdrlt reproduce` folder (no contours/)")
+            raise MdrltError(f"{f}: not a `mdrlt reproduce` folder (no contours/)")
         starts, ends = [], []
         for d in sorted((f / "contours").iterdir()):
             if (d / "settings.json").is_file():
                 starts.append((d / "settings.json").stat().st_mtime)
+            done = {}
             for m in METHODS:
                 p = d / f"{m}.json"
-                if p.is_file():
-                    results[d.name, m] = json.loads(p.read_text())
-                    ends.append(p.stat().st_mtime)
+                if (res := finished(p)) is not None:  # a damaged file counts as unfinished
+                    results[d.name, m] = res
+                    done[m] = p.stat().st_mtime
+            ends += done.values()
+            for prev, m in zip(METHODS, METHODS[1:]):
+                if prev in done and m in done:
+                    times[d.name, m] = round(done[m] - done[prev], 1)
         if starts and ends:
             spans[str(f)] = round(max(ends) - min(starts), 1)
-    return results, spans
+    return results, spans, times
+
+
+def complete(results: dict) -> set[str]:
+    """The contours with all six methods finished."""
+    return {c for c, _ in results if all((c, m) in results for m in METHODS)}
+
+
+def markdown(old: dict, new: dict) -> str:
+    mean = "mean_symmetric_difference_mm2"
+    lines = ["| contour | " + " | ".join(METHODS) + " |", "|" + " --- |" * (len(METHODS) + 1)]
+    for c in sorted(complete(old) & complete(new), key=lambda c: (len(c), c)):
+        lines.append(f"| {c} | " + " | ".join(
+            f"{old[c, m][mean]:.1f} → {new[c, m][mean]:.1f}" for m in METHODS) + " |")
+    return "\n".join(lines)
 
 
 def scores(result: dict) -> list[float]:
@@ -51,8 +81,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--old", type=Path, nargs="+", required=True)
     ap.add_argument("--new", type=Path, nargs="+", required=True)
+    ap.add_argument("--markdown", action="store_true", help="only the table of mean scores")
     args = ap.parse_args()
-    (old, old_span), (new, new_span) = load(args.old), load(args.new)
+    (old, old_span, old_t), (new, new_span, new_t) = load(args.old), load(args.new)
+    if args.markdown:
+        print(markdown(old, new))
+        return
     both = sorted(set(old) & set(new))
     different = []
     for key in both:
@@ -61,13 +95,15 @@ def main():
             gap = max(abs(x - y) for x, y in zip(a, b)) if len(a) == len(b) else None
             different.append(dict(contour=key[0], method=key[1], max_difference_mm2=gap))
     wall = {side: {m: round(sum(r["wall_s"] for (c, k), r in res.items()
-                                if k == m and "wall_s" in r), 1) for m in METHODS}
-            for side, res in (("old", old), ("new", new))}
+                                if k == m and "wall_s" in r and c in complete(res)), 1)
+                   for m in METHODS} for side, res in (("old", old), ("new", new))}
+    method_s = {side: {f"{c}/{m}": t[c, m] for c, m in both if (c, m) in old_t and
+                       (c, m) in new_t} for side, t in (("old", old_t), ("new", new_t))}
     print(json.dumps(dict(
         compared=len(both), identical=len(both) - len(different), different=different,
         only_old=len(set(old) - set(new)), only_new=len(set(new) - set(old)),
-        span_s=dict(old=old_span, new=new_span), wall_s=wall), indent=1))
+        span_s=dict(old=old_span, new=new_span), wall_s=wall, method_s=method_s), indent=1))
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

@@ -13,10 +13,13 @@ Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b [--conto
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
+from shapes import cli
+
+from mdrlt.errors import MdrltError
+from mdrlt.rundir import finished
 
 METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
 LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
@@ -27,11 +30,10 @@ def load(folders: list[Path]) -> dict:
     out = {}
     for f in folders:
         for d in sorted((f / "contours").iterdir()):
-            res = {m: json.loads((d / f"{m}.json").read_text()) for m in METHODS
-                   if (d / f"{m}.json").is_file()}
-            sel = d / "search_sdrlt" / "selection.json"
-            if len(res) == len(METHODS) and sel.is_file():
-                res["sdrlt"]["policies"] = json.loads(sel.read_text())["policies"]
+            res = {m: r for m in METHODS if (r := finished(d / f"{m}.json")) is not None}
+            sel = finished(d / "search_sdrlt" / "selection.json")
+            if len(res) == len(METHODS) and sel is not None:
+                res["sdrlt"]["policies"] = sel["policies"]
                 out[d.name] = res
     return out
 
@@ -100,12 +102,12 @@ def main():
     args = ap.parse_args()
     missing = [str(f) for f in args.folders if not (f / "contours").is_dir()]
     if missing:
-        raise SystemExit("not a `mdrlt reproduce` folder (no contours/): " + ", ".join(missing))
+        raise MdrltError("not a `mdrlt reproduce` folder (no contours/): " + ", ".join(missing))
     results = load(args.folders)
     if args.contours:
         results = {k: v for k, v in results.items() if k in args.contours}
     if not results:
-        raise SystemExit("no contour with all six methods finished in " +
+        raise MdrltError("no contour with all six methods finished in " +
                          ", ".join(map(str, args.folders)))
     shape_lines, _ = per_shape(results)
     print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] + shape_lines
@@ -113,4 +115,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

@@ -54,17 +54,24 @@ def test_sdrlt_against_sfp_counts_wins_and_losses_beyond_the_spread(tmp_path):
     assert "at SFP's pinch point on 2" in lines[-1]
 
 
+def refused(argv, monkeypatch, capsys) -> str:
+    """Run the script's command line on `argv`: exit 2 with one line on stderr."""
+    monkeypatch.setattr(sys, "argv", ["learning_targets.py", *argv])
+    with pytest.raises(SystemExit) as e:
+        lt.cli(lt.main)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and len(err.strip().splitlines()) == 1
+    return err
+
+
 def test_folders_without_a_finished_contour_are_refused(tmp_path, monkeypatch, capsys):
-    (tmp_path / "contours").mkdir()
-    monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path)])
-    with pytest.raises(SystemExit, match="no contour with all six methods"):
-        lt.main()
+    (tmp_path / "contours" / "pts_1").mkdir(parents=True)
+    (tmp_path / "contours" / "pts_1" / "ntb.json").write_text("{damaged")  # not finished
+    assert "no contour with all six methods" in refused([str(tmp_path)], monkeypatch, capsys)
 
 
-def test_a_folder_that_is_not_a_reproduction_is_named(tmp_path, monkeypatch):
-    monkeypatch.setattr(sys, "argv", ["learning_targets.py", str(tmp_path / "nowhere")])
-    with pytest.raises(SystemExit, match="nowhere"):
-        lt.main()
+def test_a_folder_that_is_not_a_reproduction_is_named(tmp_path, monkeypatch, capsys):
+    assert "nowhere" in refused([str(tmp_path / "nowhere")], monkeypatch, capsys)
 
 
 def test_contours_can_be_restricted_to_a_subset(tmp_path, monkeypatch, capsys):

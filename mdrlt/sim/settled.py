@@ -28,7 +28,7 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 @dataclass(frozen=True)
-class _Entry:
+class SimState:
     state: np.ndarray  #: mj_getState(mjSTATE_INTEGRATION) one step before the end
     warnings: np.ndarray  #: data.warning.number at that point
     warning_info: np.ndarray  #: data.warning.lastinfo
@@ -53,7 +53,7 @@ class StateCache:
             self._entries.clear()
             self.hits = self.misses = 0
 
-    def get(self, key) -> _Entry | None:
+    def get(self, key) -> SimState | None:
         with self._lock:
             entry = self._entries.get(key)
             if entry is None:
@@ -63,7 +63,7 @@ class StateCache:
                 self._entries.move_to_end(key)
             return entry
 
-    def put(self, key, entry: _Entry):
+    def put(self, key, entry: SimState):
         if self.maxsize <= 0:
             return
         with self._lock:
@@ -95,22 +95,24 @@ def settle(sim, key, cache: StateCache | None = None) -> bool:
     full_key = (sim.config, key)
     entry = cache.get(full_key)
     if entry is not None:
-        _restore(sim, entry)
+        restore(sim, entry)
     else:
         sim.step(n - 1)
-        cache.put(full_key, _capture(sim))
+        cache.put(full_key, capture(sim))
     sim.step(1)
     return entry is not None
 
 
-def _capture(sim) -> _Entry:
+def capture(sim) -> SimState:
+    """The sim's MuJoCo integration state, warning counters and instability flag."""
     m, d = sim.model, sim.data
     state = np.empty(mujoco.mj_stateSize(m, _STATE))
     mujoco.mj_getState(m, d, state, _STATE)
-    return _Entry(state, d.warning.number.copy(), d.warning.lastinfo.copy(), bool(sim.unstable))
+    return SimState(state, d.warning.number.copy(), d.warning.lastinfo.copy(), bool(sim.unstable))
 
 
-def _restore(sim, entry: _Entry):
+def restore(sim, entry: SimState):
+    """Put `capture`'s record back (derived quantities are not recomputed)."""
     m, d = sim.model, sim.data
     mujoco.mj_setState(m, d, entry.state, _STATE)
     d.warning.number[:] = entry.warnings
