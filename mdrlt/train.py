@@ -22,8 +22,9 @@ import shutil
 import signal
 import time
 import zipfile
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -65,9 +66,15 @@ class TrainConfig:
     #: training sheet, never on evaluation trials). A start that holds still is then never
     #: replaced by a policy that cuts worse on the nominal sheet.
     keep: str = "last"
+    #: "trpo" (sb3-contrib, the seed's) or "ppo" (SB3, a check at equal environment steps:
+    #: its defaults, 10 epochs of 5 minibatches per batch, learning rate 3e-4, clip 0.2;
+    #: `step_size` is TRPO's only)
+    algorithm: str = "trpo"
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
     vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
+    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("algorithm",)
 
 
 def _task_json(task: TensionTaskConfig) -> dict:
@@ -137,12 +144,11 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
     file with the same spaces) gives the starting weights, for fine-tuning. `overwrite`
     empties a run directory of other settings first."""
     import torch
-    from sb3_contrib import TRPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm.auto import tqdm
 
     out = Path(out_dir)
-    train = {k: v for k, v in asdict(cfg).items() if k not in _RUN_ONLY}
+    train = {k: v for k, v in record(cfg).items() if k not in _RUN_ONLY}
     if init_policy is not None:
         init_policy = policy_file(init_policy)
         train["init_policy_sha256"] = sha256(init_policy)
@@ -155,6 +161,8 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
         raise MdrltError(f"--batch {cfg.batch} must be a multiple of the {n_envs} workers")
     if cfg.keep not in KEEP:
         raise MdrltError(f"keep {cfg.keep!r}: choose from {', '.join(KEEP)}")
+    if cfg.algorithm not in ALGORITHMS:
+        raise MdrltError(f"algorithm {cfg.algorithm!r}: choose from {', '.join(ALGORITHMS)}")
     if cfg.use_sde and task.discrete:
         raise MdrltError("use_sde needs continuous actions (discrete=False)")
     claim({out: meta}, overwrite, name="config.json")
@@ -164,21 +172,22 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
     torch.set_num_threads(1)
     venv = make_vec_env(contour, task, n_envs, cfg.seed, cfg.vec_env)
     done, ckpt = _latest_checkpoint(out)
-    bar = tqdm(total=cfg.iterations, initial=done, desc=f"{contour.name}: TRPO", unit="it",
-               disable=quiet)
+    algo = _algorithm_class(cfg.algorithm)
+    bar = tqdm(total=cfg.iterations, initial=done,
+               desc=f"{contour.name}: {cfg.algorithm.upper()}", unit="it", disable=quiet)
     try:
         if ckpt is not None:
-            model = TRPO.load(ckpt, env=venv, tensorboard_log=str(out / "tb"))
+            model = algo.load(ckpt, env=venv, tensorboard_log=str(out / "tb"))
         else:
-            model = TRPO("MlpPolicy", venv, n_steps=cfg.batch // n_envs,
-                         batch_size=cfg.batch, gamma=cfg.gamma,
-                         gae_lambda=cfg.gae_lambda, target_kl=cfg.step_size, seed=cfg.seed,
-                         use_sde=cfg.use_sde, sde_sample_freq=cfg.sde_sample_freq,
+            model = algo("MlpPolicy", venv, n_steps=cfg.batch // n_envs, gamma=cfg.gamma,
+                         gae_lambda=cfg.gae_lambda, seed=cfg.seed, use_sde=cfg.use_sde,
+                         sde_sample_freq=cfg.sde_sample_freq,
                          policy_kwargs=dict(net_arch=list(cfg.net_arch),
                                             activation_fn=torch.nn.Tanh,
                                             **({} if task.discrete else
                                                dict(log_std_init=cfg.log_std_init))),
-                         tensorboard_log=str(out / "tb"), device="cpu", verbose=0)
+                         tensorboard_log=str(out / "tb"), device="cpu", verbose=0,
+                         **ALGORITHMS[cfg.algorithm](cfg))
             _bias_stay(model, task, cfg.stay_bias)
             if cfg.still_start and not task.discrete:
                 with torch.no_grad():
@@ -202,7 +211,7 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
             t0 = time.perf_counter()
             _start_iteration(model, cfg.seed, it)
             model.learn(total_timesteps=cfg.batch, reset_num_timesteps=False,
-                        callback=Episodes(), tb_log_name="trpo", progress_bar=False)
+                        callback=Episodes(), tb_log_name=cfg.algorithm, progress_bar=False)
             ret = float(np.mean([r for r, _ in rows])) if rows else float("nan")
             score = float(np.nanmean([s for _, s in rows])) if rows else float("nan")
             row = dict(iteration=it, timesteps=int(model.num_timesteps),
@@ -227,6 +236,19 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
 
 
 KEEP = ("last", "best")
+#: algorithm name -> its settings from a TrainConfig (one batch of `batch` steps per iteration)
+ALGORITHMS = {
+    "trpo": lambda cfg: dict(batch_size=cfg.batch, target_kl=cfg.step_size),
+    "ppo": lambda cfg: dict(batch_size=max(1, cfg.batch // 5), n_epochs=10),
+}
+
+
+def _algorithm_class(name: str):
+    if name == "ppo":
+        from stable_baselines3 import PPO
+        return PPO
+    from sb3_contrib import TRPO
+    return TRPO
 
 
 def _save_checkpoint(model, out: Path, it: int):
@@ -338,13 +360,18 @@ def sha256(path) -> str:
 
 
 def load_policy(path):
-    """A saved TRPO policy; a clear error if the file is missing or unreadable."""
-    from sb3_contrib import TRPO
+    """A saved TRPO (or PPO) policy; a clear error if the file is missing or unreadable."""
     p = policy_file(path)
     try:
-        return TRPO.load(p, device="cpu")
+        return _algorithm_class(_saved_algorithm(p)).load(p, device="cpu")
     except Exception as e:  # noqa: BLE001 (zip, pickle, torch errors all mean "unreadable")
         raise MdrltError(f"{p}: not a readable policy file ({type(e).__name__})") from None
+
+
+def _saved_algorithm(path: Path) -> str:
+    """Which algorithm saved an SB3 model file: PPO's data holds its clip range."""
+    with zipfile.ZipFile(path) as z:
+        return "ppo" if '"clip_range"' in z.read("data").decode() else "trpo"
 
 
 def evaluate_policy(policy, contour: Contour, task: TensionTaskConfig, trials: int, seed: int,

@@ -70,6 +70,10 @@ ROWS = {
     "ranked_varied": (RANKED, TARGET8, True),
     "ranked_kl0.03": ({**RANKED, "step_size": 0.03}, TARGET8, False),
     "ranked_std2": ({**RANKED, "log_std_init": -2.0}, TARGET8, False),
+    # checks on the algorithm, the budget and the reward (issue 12's candidates 4 and 8)
+    "ranked_ppo": ({**RANKED, "algorithm": "ppo"}, TARGET8, False),  # SB3 PPO, equal steps
+    "ranked_budget20": ({**RANKED, "iterations": 20}, TARGET8, False),  # 10,000 steps
+    "ranked_final": (RANKED, {**TARGET8, "reward": "final"}, False),  # the seed's reward
 }
 #: rows whose policy learns a residual pull around the constant offset (of this grid, mm) that
 #: cuts the nominal sheet best (`search.jobs.best_base_offset`; the "residual" profile's)

@@ -17,6 +17,7 @@ import mdrlt.envs  # noqa: F401  (registers the Gymnasium ids)
 from mdrlt.cli import main
 from mdrlt.config import Config, SheetConfig, TrialVariation
 from mdrlt.envs import PatternCuttingEnv, suite
+from mdrlt.errors import MdrltError
 
 SMALL = Config(sheet=SheetConfig(vertices=(13, 13)))
 TASK = dict(pinch_mm=(60.0, 50.0), config=SMALL)
@@ -66,6 +67,18 @@ def test_same_seed_same_episode_and_return_is_minus_the_score():
     assert (rewards[:-1] <= 1e-12).all() and (rewards[:-1] < 0).any()  # dense penalties
 
 
+def test_final_reward_is_the_seeds_same_return_on_the_last_step():
+    actions = [1, 1, 3, 0, 2, 4, 4]
+    dense, *_ = run_episode(PatternCuttingEnv("H", **TASK), actions, seed=5)
+    env = PatternCuttingEnv("H", reward="final", **TASK)
+    final, *_ = run_episode(env, actions, seed=5)
+    assert len(final) == len(dense) and (final[:-1] == 0).all()
+    assert final[-1] == pytest.approx(dense.sum(), abs=1e-6)
+    assert final[-1] == pytest.approx(-env.episode.result().symmetric_difference_mm2)
+    with pytest.raises(MdrltError, match="reward 'sparse'"):
+        PatternCuttingEnv("H", reward="sparse", **TASK).reset(seed=0)
+
+
 def test_segment_episode_cuts_one_segment_after_the_earlier_ones():
     env = PatternCuttingEnv("I", segment=1, **TASK)
     env.reset(seed=0)
@@ -77,7 +90,7 @@ def test_segment_episode_cuts_one_segment_after_the_earlier_ones():
     assert e.stroke == 2 and not e.done
 
 
-def train_tiny(tmp_path, iterations=6):
+def train_tiny(tmp_path, iterations=6, **train):
     """A few TRPO iterations on nominal episodes (trial variation off: a clean signal)."""
     from mdrlt.contours import load_contour
     from mdrlt.envs.suite import TensionTaskConfig
@@ -85,7 +98,7 @@ def train_tiny(tmp_path, iterations=6):
     task = TensionTaskConfig(pinch_mm=TASK["pinch_mm"], discrete=False, offset_mm=8.0,
                              config=replace(SMALL, variation=TrialVariation.none()))
     cfg = TrainConfig(iterations=iterations, batch=480 if iterations > 3 else 120, n_envs=1,
-                      seed=0, log_std_init=-1.5)
+                      seed=0, log_std_init=-1.5, **train)
     return task, train_policy(load_contour("H"), task, cfg, tmp_path / "run", quiet=True)
 
 
@@ -124,6 +137,26 @@ def test_interrupted_training_resumes_from_its_last_checkpoint(tmp_path):
     assert 1 <= done < 3
     _, summary = train_tiny(tmp_path, iterations=3)
     assert summary["resumed_from_iteration"] == done and summary["iterations"] == 3
+
+
+def test_ppo_trains_loads_and_resumes_like_trpo(tmp_path):
+    from stable_baselines3 import PPO
+
+    from mdrlt.train import load_policy
+    _, whole = train_tiny(tmp_path / "b", iterations=2, algorithm="ppo")
+    train_tiny(tmp_path / "a", iterations=2, algorithm="ppo")
+    run = tmp_path / "a" / "run"
+    for f in (run / "policy.zip", run / "checkpoints" / "iter_0002.zip"):  # killed after it 1
+        f.unlink()
+    _, two = train_tiny(tmp_path / "a", iterations=2, algorithm="ppo")
+    a, b = load_policy(two["policy"]), load_policy(whole["policy"])
+    assert isinstance(a, PPO) and two["resumed_from_iteration"] == 1
+    for x, y in zip(a.policy.state_dict().values(), b.policy.state_dict().values()):
+        assert np.array_equal(x.numpy(), y.numpy())
+    config = json.loads((run / "config.json").read_text())
+    assert config["train"]["algorithm"] == "ppo"
+    with pytest.raises(MdrltError, match="algorithm 'a2c'"):
+        train_tiny(tmp_path / "c", iterations=1, algorithm="a2c")
 
 
 def test_training_cli_bad_arguments_exit_2(tmp_path, capsys):

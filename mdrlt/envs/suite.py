@@ -22,6 +22,8 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
   episode the change in it that the segment makes (later segments taken as ideally cut). It is
   computed in `after_step`; `get_reward` and `get_observation` only read state.
   `visualize_reward=True` tints the scissor red in proportion to the step's deviation.
+  `reward="final"` is the seed's instead: 0 on every step and minus the score on the last,
+  the same return.
 - an episode is one segment (`segment=k`, the earlier ones cut first without tension, or
   restored from `mdrlt.branching.PREFIXES` where they were cut before) or the whole contour
   (`segment=None`); discount 1.
@@ -85,9 +87,12 @@ class TensionTaskConfig:
     #: observe where the grasp point and the nearest fixed pin are relative to the blade
     #: (`site`): what a policy shared across pinch points and contours needs to see
     site_obs: bool = False
+    #: "dense" (minus each step's deviation area, mm²) or "final" (the seed's: minus the
+    #: score on the last step, 0 before); both return minus the episode's score
+    reward: str = "dense"
     config: Config = field(default_factory=Config)
     #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_offset_mm",)
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_offset_mm", "reward")
 
 
 class Physics(engine.Physics):
@@ -135,6 +140,8 @@ class TensionTask(base.Task):
         self.contour, self.cfg = contour, cfg
         if cfg.offset_frame not in ("sheet", "blade"):
             raise MdrltError(f"offset_frame {cfg.offset_frame!r}: choose sheet or blade")
+        if cfg.reward not in ("dense", "final"):
+            raise MdrltError(f"reward {cfg.reward!r}: choose dense or final")
         self.plan = make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm)
         n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
@@ -264,7 +271,7 @@ class TensionTask(base.Task):
     def after_step(self, physics: Physics):
         """Score the step just taken (`get_reward` returns it)."""
         e = physics.episode
-        total = self._dense_area(e)
+        total = self._dense_area(e) if self.cfg.reward == "dense" else 0.0
         if self._finished(e):
             final = (e.partial_symmetric_difference_mm2(self.last + 1) - self._start_score
                      if self.cfg.segment is not None else e.result().symmetric_difference_mm2)
