@@ -285,9 +285,9 @@ def cmd_train(args) -> int:
     config = Config() if args.vary else Config().nominal()
     prof = PROFILES[args.profile] if args.profile else None
     task = TensionTaskConfig(pinch_mm=_pinch(args, c), segment=args.segment, config=config,
-                             **(prof.action_model() if prof else {}))
-    given = {k: getattr(args, k) for k in ("iterations", "batch", "step_size", "gamma")
-             if getattr(args, k) is not None}
+                             reward=args.reward, **(prof.action_model() if prof else {}))
+    given = {k: getattr(args, k) for k in ("iterations", "batch", "step_size", "gamma",
+                                           "algorithm") if getattr(args, k) is not None}
     if args.workers:
         given["n_envs"] = args.workers
     cfg = prof.train_config(args.seed, **given) if prof else TrainConfig(seed=args.seed, **given)
@@ -295,7 +295,7 @@ def cmd_train(args) -> int:
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
     grid = prof.base_offsets() if prof else ()
-    _say_cost(args, f"{c.name} TRPO", Counter(
+    _say_cost(args, f"{c.name} {cfg.algorithm.upper()}", Counter(
         episodes=max(len(grid) - 1, 0), policies=1, steps=cfg.iterations * cfg.batch))
     if grid:  # like the profile's finalists: a residual pull around the best held offset
         from dataclasses import replace
@@ -445,7 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--json", action="store_true")
     rn.set_defaults(func=cmd_render)
 
-    tr = sub.add_parser("train", help="train one pinch point's TRPO tensioning policy")
+    tr = sub.add_parser("train", help="train one pinch point's TRPO (or PPO) tensioning policy")
     _contour(tr)
     tr.add_argument("--pinch", type=float, nargs=2, required=True, metavar=("X", "Y"),
                     help="pinch point in mm (sheet frame)")
@@ -463,6 +463,11 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--step-size", type=float,
                     help=f"TRPO KL bound (default: the profile's, else the seed's {d.step_size})")
     tr.add_argument("--gamma", type=float, help="discount (default: the seed's 1)")
+    tr.add_argument("--algorithm", choices=["trpo", "ppo"],
+                    help="trpo (default, the seed's) or ppo (SB3's, a check at equal steps)")
+    tr.add_argument("--reward", default="dense", choices=["dense", "final"],
+                    help="dense (default): minus each step's deviation area; final: the "
+                         "seed's, minus the score on the last step (the same return)")
     tr.add_argument("--workers", type=int, help="environment processes (default: the cores)")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--vary", action="store_true",
@@ -477,9 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--variant", default=LEARNED[-1], choices=LEARNED,
                     help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
     se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
-                    help="quick: small, for trying and CI; shared (default): candidates "
-                    "scored by the shared pinch-conditioned policy, the best fine-tuned; "
-                    "trained: one policy trained per candidate; paper: the seed's settings")
+                    help=f"quick: small, for trying and CI; {DEFAULT_PROFILE} (default): "
+                    "candidates ranked holding still, a policy trained for the best of each "
+                    "stroke; residual: the same, its policy a residual pull around a "
+                    "searched offset; shared: candidates scored by the shared "
+                    "pinch-conditioned policy; trained: one policy per candidate; paper: the "
+                    "seed's settings (docs/learning.md)")
     se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     se.add_argument("--executor", default="local", choices=["local", "ray"])
     se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")

@@ -173,3 +173,18 @@ def test_training_cli_bad_arguments_exit_2(tmp_path, capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 3 and "off the" in lines[0] and "ZZ" in lines[1]
     assert "policy.zip" in lines[2]
+
+
+def test_training_cli_takes_the_algorithm_and_the_reward(tmp_path, capsys):
+    out = tmp_path / "ppo"
+    assert main(["train", "H", "--pinch", "60", "50", "--iterations", "1", "--batch", "40",
+                 "--workers", "1", "--algorithm", "ppo", "--reward", "final", "--out", str(out),
+                 "--json"]) == 0
+    config = json.loads((out / "config.json").read_text())
+    assert config["train"]["algorithm"] == "ppo" and config["task"]["reward"] == "final"
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["iterations"] == 1
+    default = tmp_path / "trpo"  # the defaults are not recorded: older runs still resume
+    assert main(["train", "H", "--pinch", "60", "50", "--iterations", "1", "--batch", "40",
+                 "--workers", "1", "--out", str(default), "--json"]) == 0
+    config = json.loads((default / "config.json").read_text())
+    assert "algorithm" not in config["train"] and "reward" not in config["task"]
