@@ -482,12 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--variant", default=LEARNED[-1], choices=LEARNED,
                     help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
     se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
-                    help=f"quick: small, for trying and CI; {DEFAULT_PROFILE} (default): "
-                    "candidates ranked holding still, a policy trained for the best of each "
-                    "stroke; residual: the same, its policy a residual pull around a "
-                    "searched offset; shared: candidates scored by the shared "
-                    "pinch-conditioned policy; trained: one policy per candidate; paper: the "
-                    "seed's settings (docs/learning.md)")
+                    help="quick: small, for trying and CI; ranked: candidates ranked "
+                    "holding still, a policy trained for the best of each stroke; residual: "
+                    "the same, its policy a residual pull around a searched offset; shared: "
+                    "candidates scored by the shared pinch-conditioned policy; trained: one "
+                    "policy per candidate; paper: the seed's settings (docs/learning.md; "
+                    f"default {DEFAULT_PROFILE})")
     se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
     se.add_argument("--executor", default="local", choices=["local", "ray"])
     se.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
