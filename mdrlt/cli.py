@@ -339,14 +339,23 @@ def cmd_reproduce(args) -> int:
     from mdrlt.config import Config
     from mdrlt.experiments import reproduce, resolve_contours, run_settings
     contours = resolve_contours(args.contours)
+    methods = tuple(dict.fromkeys(("ntb", *args.methods)))
+    cands = BASELINE_CANDIDATES[args.profile]
+    per_method = {m: sum((_method_cost(c, m, args.trials, cands, args.profile)
+                          for c in contours), Counter()) for m in methods}
+    cost = sum(per_method.values(), Counter())
+    cost["episodes"] += sum(_order_episodes(c, Config()) for c in contours)
+    if args.dry_run:  # upper bounds, nothing run or written
+        print(json.dumps(dict(contours=len(contours), profile=args.profile, trials=args.trials,
+                              order_search_episodes=cost["episodes"] - sum(
+                                  p["episodes"] for p in per_method.values()),
+                              **{k: cost[k] for k in ("episodes", "policies", "steps")},
+                              methods={m: {k: p[k] for k in ("episodes", "policies", "steps")}
+                                       for m, p in per_method.items()})))
+        return 0
     out = check_out_dir(args.out)
     check_reproduction(out, run_settings(contours[0], args.trials, args.seed, args.profile,
                                          Config()), args.overwrite)
-    methods = tuple(dict.fromkeys(("ntb", *args.methods)))
-    cands = BASELINE_CANDIDATES[args.profile]
-    cost = sum((_method_cost(c, m, args.trials, cands, args.profile)
-                for c in contours for m in methods), Counter())
-    cost["episodes"] += sum(_order_episodes(c, Config()) for c in contours)
     _say_cost(args, f"reproduce: {len(contours)} contours x {len(methods)} methods", cost)
     summary = reproduce(contours, out, methods=methods, trials=args.trials,
                         seed=args.seed, profile=args.profile, workers=args.workers,
@@ -511,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="output directory (rerun to resume)")
     _overwrite(rp)
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
+    rp.add_argument("--dry-run", action="store_true",
+                    help="only print (JSON) what it would run at most: episodes, policies "
+                         "trained, environment steps, per method; nothing is run or written")
     rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
     rp.set_defaults(func=cmd_reproduce)
     return p

@@ -92,3 +92,19 @@ def test_best_on_counts_every_method_that_ties_for_the_lowest_mean():
     assert {m: out["overall"][m]["best_on"] for m in out["methods"]} == \
         dict(ntb=0, sfp=0, mdrlt1=1, mdrlt2=2)
     assert out["contours"]["one"]["best"] == "mdrlt1"  # the first listed
+
+
+def test_dry_run_prints_the_work_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    from mdrlt.cli import main
+    from mdrlt.registry import PROFILES
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "repro"
+    assert main(["reproduce", "--contours", "H", "K", "--profile", "paper", "--trials", "3",
+                 "--methods", "sfp", "sdrlt", "--dry-run", "--out", str(out)]) == 0
+    cost = json.loads(capsys.readouterr().out)
+    assert not out.exists() and not (tmp_path / "cache").exists()
+    n = PROFILES["paper"].sdrlt_candidates
+    assert cost["methods"]["sdrlt"]["policies"] == 2 * n
+    assert cost["methods"]["sdrlt"]["steps"] == 2 * n * 20 * 500
+    assert cost["methods"]["ntb"] == dict(episodes=6, policies=0, steps=0)
+    assert cost["policies"] == 2 * n and cost["order_search_episodes"] > 0
