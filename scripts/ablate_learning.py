@@ -118,6 +118,8 @@ def run_row(row: str, seed: int, c, plan, sfp: list[float], cfg: Config, args) -
         sel = selection_scores(job, policy, None, cfg, GATED[row])
         gate = dict(selection_mm2=sel["selection_mm2"],
                     hold_selection_mm2=sel["untrained_selection_mm2"],
+                    selection_trials_mm2=sel["selection_trials_mm2"],
+                    hold_selection_trials_mm2=sel["untrained_selection_trials_mm2"],
                     kept=beats_start({**nominal["trained"], **sel}, nominal["still"]))
     modes = [("most_likely", out, True)] + ([] if args.most_likely_only else
                                             [("sampled", out, False)])

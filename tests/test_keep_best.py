@@ -74,6 +74,9 @@ def test_search_ranks_holding_still_and_trains_only_finalists(tmp_path, monkeypa
         assert p is None or (p.endswith("train/policy.zip") and (out / p).is_file())
     for res in (out / "candidates").glob("*/train/result.json"):  # the finalist's gate
         r = json.loads(res.read_text())
+        for k in ("", "untrained_"):  # each trial kept, for paired analyses of the gate
+            trials = r[f"{k}selection_trials_mm2"]
+            assert len(trials) == 2 and np.mean(trials) == pytest.approx(r[f"{k}selection_mm2"])
         kept = any(p and p.startswith(str(res.parent.relative_to(out))) for p in sel["policies"])
         if kept:  # kept only where it beats its start on the nominal and selection trials
             assert r["selection_mm2"] < r["untrained_selection_mm2"]

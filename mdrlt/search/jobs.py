@@ -128,10 +128,14 @@ def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
 def selection_scores(job: CandidateJob, policy, start, config: Config, trials: int) -> dict:
     """Mean scores (mm²) of a trained `policy` and of its untrained `start` (None: holding
     still) over `trials` varied selection trials of `config`, numbered from
-    `SELECTION_TRIAL0` (never an evaluation trial)."""
-    return {f"{k}selection_mm2": float(np.mean([
-        candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0] for t in range(trials)]))
-        for k, pol in (("", policy), ("untrained_", start))}
+    `SELECTION_TRIAL0` (never an evaluation trial), and each trial's (`..._trials_mm2`)."""
+    out = {}
+    for k, pol in (("", policy), ("untrained_", start)):
+        scores = [candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0]
+                  for t in range(trials)]
+        out[f"{k}selection_mm2"] = float(np.mean(scores))
+        out[f"{k}selection_trials_mm2"] = [float(v) for v in scores]
+    return out
 
 
 def beats_start(trained: dict, untrained: dict) -> bool:
