@@ -461,9 +461,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--segment", type=int, help="learn on this segment only (cutting order)")
     tr.add_argument("--profile", choices=list(PROFILES),
                     help="train like this search profile's policies (action model, TRPO "
-                         "settings, residual's base offset search beside --out; e.g. ranked, "
-                         "the default's); default: the seed's MDP (5-way 1 mm moves) and "
-                         "settings")
+                         "settings, residual's base offset search beside --out; e.g. "
+                         f"{DEFAULT_PROFILE}, the searches' default); default: the seed's MDP "
+                         "(5-way 1 mm moves) and settings")
     d = PROFILES["paper"]  # the seed's settings, TrainConfig's defaults
     tr.add_argument("--iterations", type=int,
                     help=f"default: the profile's, else the seed's {d.iterations}")

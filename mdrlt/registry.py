@@ -126,37 +126,40 @@ PROFILES = {
     # a hold-still mean
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=4, iterations=2, batch=120,
                            max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
-    # the default (docs/learning.md): the seed's candidate counts, every candidate scored
-    # holding still (where every policy starts), and a policy trained for the best of each
-    # stroke: target offsets +-8 mm from an exactly-still mean, state-dependent exploration,
-    # 10 x 500 steps, keeping the checkpoint that cuts the nominal sheet best
+    # the previous default (docs/learning.md): the seed's candidate counts, every candidate
+    # scored holding still (where every policy starts), and a policy trained for the best of
+    # each stroke: target offsets +-8 mm from an exactly-still mean, state-dependent
+    # exploration, 10 x 500 steps, keeping the checkpoint that cuts the nominal sheet best,
+    # and only where it beats holding still on 5 selection trials
     "ranked": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                             still_start=True, finalists=1, keep="best", selection_trials=5),
-    # "ranked", each finalist's policy a residual pull around the best constant offset of a
-    # 5 x 5 grid of +-4 mm (the tension oracle's grid, docs/calibration.md), searched on the
-    # nominal episode before training (docs/learning.md)
+    # the default: "ranked", each finalist's policy a residual pull around the best constant
+    # offset of a 5 x 5 grid of +-4 mm (the tension oracle's grid, docs/calibration.md),
+    # searched on the nominal episode before training; on the 14 anchors it beats "ranked"
+    # on every learned method (docs/learning.md)
     "residual": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10,
                               batch=500, max_combinations=16, discrete=False, offset_mm=8.0,
                               log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                               still_start=True, finalists=1, keep="best", selection_trials=5,
                               base_grid=5, base_radius_mm=4.0),
-    # the previous default: the seed's candidate counts, every candidate scored by the shared
-    # pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each stroke
-    # fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
+    # the default two rounds ago: the seed's candidate counts, every candidate scored by the
+    # shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each
+    # stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
     # trials) took about 34 minutes on 2 cores
     "shared": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=4, batch=500,
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-1.5, policy="shared", finalists=1),
-    # one policy trained from scratch per candidate (the previous default): target offsets,
-    # 20 x 500 = 10,000 steps each from a hold-still mean, few candidates; ~25x the training
+    # one policy trained from scratch per candidate (the default three rounds ago): target
+    # offsets, 20 x 500 = 10,000 steps each from a hold-still mean, few candidates; ~25x the
+    # training
     "trained": SearchProfile(m_two=4, m_more=3, sdrlt_candidates=6, iterations=20, batch=500,
                              max_combinations=24, discrete=False, offset_mm=8.0,
                              log_std_init=-1.5),
     # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
-DEFAULT_PROFILE = "ranked"
+DEFAULT_PROFILE = "residual"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=10, paper=30)
