@@ -46,13 +46,19 @@ def section(title: str, folder: Path) -> str:
 
 
 def command(folder: Path) -> str:
-    """The `mdrlt reproduce` command that made `folder` (contours by name)."""
+    """The `mdrlt reproduce` command that made `folder` (contours by name or file), or, for a
+    folder pooled by `scripts/merge_reproductions.py`, its parts' commands and the merge."""
     s = json.loads((folder / "summary.json").read_text())
     st, names = s["settings"], list(s["contours"])
+    if st.get("merged_from"):
+        return "\n".join([*(command(Path(f)) for f in st["merged_from"]),
+                          "python scripts/merge_reproductions.py "
+                          f"{' '.join(st['merged_from'])} --out {folder}"])
     testbed = [chr(c) for c in range(ord("A"), ord("O"))]
-    anchors = len(names) == 14 and all(n.startswith("pts_") for n in names)
+    berkeley = all(n.startswith("pts_") for n in names)
     contours = "testbed" if names == testbed else \
-        "../shared/anchor-contours" if anchors else " ".join(names)
+        "../shared/anchor-contours" if berkeley and len(names) == 14 else \
+        " ".join(f"../shared/anchor-contours/{n}.npz" if berkeley else n for n in names)
     return (f"mdrlt reproduce --contours {contours} --profile {st['profile']} "
             f"--trials {st['trials']} --seed {st['seed']} --out {folder}")
 
