@@ -1,4 +1,5 @@
-"""TRPO training of one pinch point's tensioning policy (sb3-contrib), resumable.
+"""TRPO training (sb3-contrib; SB3 PPO as a check) of one pinch point's tensioning policy,
+resumable.
 
 A run directory holds `config.json`, `checkpoints/iter_NNNN.zip` (one per iteration),
 `progress.csv` (iteration, timesteps, mean_return, mean_score_mm2, wall_s), TensorBoard logs in
