@@ -17,8 +17,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from mdrlt.errors import MdrltError
-from mdrlt.registry import (BASELINE_CANDIDATES, DEFAULT_CANDIDATES, DEFAULT_PROFILE, HELP,
-                            LEARNED, METHODS, PROFILES)
+from mdrlt.registry import (ALGORITHMS, BASELINE_CANDIDATES, DEFAULT_CANDIDATES,
+                            DEFAULT_PROFILE, HELP, LEARNED, METHODS, PROFILES, REWARDS)
 from mdrlt.rundir import (check_out_dir, check_out_file, check_path, check_reproduction,
                           check_search_run)
 
@@ -343,12 +343,11 @@ def cmd_reproduce(args) -> int:
     cands = BASELINE_CANDIDATES[args.profile]
     per_method = {m: sum((_method_cost(c, m, args.trials, cands, args.profile)
                           for c in contours), Counter()) for m in methods}
-    cost = sum(per_method.values(), Counter())
-    cost["episodes"] += sum(_order_episodes(c, Config()) for c in contours)
+    order = sum(_order_episodes(c, Config()) for c in contours)
+    cost = sum(per_method.values(), Counter(episodes=order))
     if args.dry_run:  # upper bounds, nothing run or written
         print(json.dumps(dict(contours=len(contours), profile=args.profile, trials=args.trials,
-                              order_search_episodes=cost["episodes"] - sum(
-                                  p["episodes"] for p in per_method.values()),
+                              order_search_episodes=order,
                               **{k: cost[k] for k in ("episodes", "policies", "steps")},
                               methods={m: {k: p[k] for k in ("episodes", "policies", "steps")}
                                        for m, p in per_method.items()})))
@@ -472,9 +471,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--step-size", type=float,
                     help=f"TRPO KL bound (default: the profile's, else the seed's {d.step_size})")
     tr.add_argument("--gamma", type=float, help="discount (default: the seed's 1)")
-    tr.add_argument("--algorithm", choices=["trpo", "ppo"],
+    tr.add_argument("--algorithm", choices=ALGORITHMS,
                     help="trpo (default, the seed's) or ppo (SB3's, a check at equal steps)")
-    tr.add_argument("--reward", default="dense", choices=["dense", "final"],
+    tr.add_argument("--reward", default=REWARDS[0], choices=REWARDS,
                     help="dense (default): minus each step's deviation area; final: the "
                          "seed's, minus the score on the last step (the same return)")
     tr.add_argument("--workers", type=int, help="environment processes (default: the cores)")

@@ -23,6 +23,10 @@ UNSTABLE_PENALTY_MM2 = 1e9
 #: actions, training's exploration, are a random walk around it that costs accuracy
 #: (docs/learning.md: sampled vs most likely, same policies)
 MOST_LIKELY_ACTION = True
+#: training algorithms (`TrainConfig.algorithm`; the seed's first) and rewards
+#: (`TensionTaskConfig.reward`; the default first)
+ALGORITHMS = ("trpo", "ppo")
+REWARDS = ("dense", "final")
 #: the first trial number of selection trials (varied episodes that choose between a trained
 #: policy and its untrained start): evaluation trials are 0, 1, ..., so the two never meet
 #: below 10,000 evaluation trials

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import os
 import shutil
 import signal
@@ -33,7 +34,7 @@ from mdrlt.contours import Contour
 from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
-from mdrlt.registry import MOST_LIKELY_ACTION
+from mdrlt.registry import ALGORITHMS, MOST_LIKELY_ACTION
 from mdrlt.rundir import claim, contour_settings, finished, record, write_json as _write_json
 
 
@@ -188,7 +189,7 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
                                             **({} if task.discrete else
                                                dict(log_std_init=cfg.log_std_init))),
                          tensorboard_log=str(out / "tb"), device="cpu", verbose=0,
-                         **ALGORITHMS[cfg.algorithm](cfg))
+                         **_algorithm_settings(cfg))
             _bias_stay(model, task, cfg.stay_bias)
             if cfg.still_start and not task.discrete:
                 with torch.no_grad():
@@ -237,11 +238,13 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
 
 
 KEEP = ("last", "best")
-#: algorithm name -> its settings from a TrainConfig (one batch of `batch` steps per iteration)
-ALGORITHMS = {
-    "trpo": lambda cfg: dict(batch_size=cfg.batch, target_kl=cfg.step_size),
-    "ppo": lambda cfg: dict(batch_size=max(1, cfg.batch // 5), n_epochs=10),
-}
+
+
+def _algorithm_settings(cfg: TrainConfig) -> dict:
+    """The algorithm's own settings (one batch of `cfg.batch` steps per iteration)."""
+    if cfg.algorithm == "ppo":  # SB3's defaults: 10 epochs; 5 minibatches per batch
+        return dict(batch_size=max(1, cfg.batch // 5), n_epochs=10)
+    return dict(batch_size=cfg.batch, target_kl=cfg.step_size)
 
 
 def _algorithm_class(name: str):
@@ -370,9 +373,9 @@ def load_policy(path):
 
 
 def _saved_algorithm(path: Path) -> str:
-    """Which algorithm saved an SB3 model file: PPO's data holds its clip range."""
+    """Which algorithm saved an SB3 model file: PPO's saved attributes hold its clip range."""
     with zipfile.ZipFile(path) as z:
-        return "ppo" if '"clip_range"' in z.read("data").decode() else "trpo"
+        return "ppo" if "clip_range" in json.loads(z.read("data")) else "trpo"
 
 
 def evaluate_policy(policy, contour: Contour, task: TensionTaskConfig, trials: int, seed: int,

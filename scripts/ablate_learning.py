@@ -172,20 +172,26 @@ def summarize(rows: list[dict]) -> dict:
 
 
 def markdown(rows: list[dict]) -> str:
-    """Per-row table: policy / SFP ratios (most likely and sampled), per shape and overall."""
+    """Per-row table: policy / SFP ratios (most likely and sampled), per shape and overall; a
+    gated row's refusals, a keep-best row's last checkpoint, the median training time."""
     shapes = list(dict.fromkeys(r["contour"] for r in rows))
-    head = "| row | " + " | ".join(shapes) + " | mean ratio (most likely) | policies better | mean ratio (sampled) | final entropy |"
-    lines = [head, "|" + " --- |" * (len(shapes) + 5)]
+    head = ("| row | " + " | ".join(shapes) + " | mean ratio (most likely) | policies better | "
+            "mean ratio (sampled) | gate refused | last checkpoint | training (s, median) | "
+            "final entropy |")
+    lines = [head, "|" + " --- |" * (len(shapes) + 8)]
     summ = summarize(rows)
     for name, s in summ.items():
         cells = []
         for c in shapes:
             rs = [r for r in rows if r["row"] == name and r["contour"] == c]
             cells.append(" / ".join(f"{r['most_likely_mm2'] / r['sfp_mm2']:.2f}" for r in rs) or "–")
-        ml, sm = s["most_likely"], s.get("sampled", dict(mean_ratio_to_sfp="–"))
+        none = dict(mean_ratio_to_sfp="–")
+        ml, sm, last = s["most_likely"], s.get("sampled", none), s.get("last_most_likely", none)
+        kept = [r["kept"] for r in rows if r["row"] == name and "kept" in r]
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {ml['mean_ratio_to_sfp']} | "
                      f"{ml['policies_better']}/{ml['policies']} | {sm['mean_ratio_to_sfp']} | "
-                     f"{s['final_entropy']} |")
+                     f"{kept.count(False) if kept else '–'} | {last['mean_ratio_to_sfp']} | "
+                     f"{s['train_wall_s_median']:.0f} | {s['final_entropy']} |")
     return "\n".join(lines)
 
 

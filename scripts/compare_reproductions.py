@@ -7,6 +7,8 @@ same, and how long did each take? Prints one JSON object.
 - `span_s` per side: from the earliest `settings.json` (written when a reproduction claims its
   folders, before any work) to the last method result, over that side's folders; a side
   stopped and resumed counts the pause too;
+- `folder_wall_s`: per folder, the sum of its methods' own `wall_s` (one process's time;
+  a method resumed part-way counts only what was left);
 - `wall_s` per side and method: the sum of the methods' own `wall_s` (recorded since the
   prefix cache landed; absent in older folders), over the contours that side finished all six
   methods of;
@@ -34,9 +36,10 @@ from mdrlt.rundir import finished
 METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
 
 
-def load(folders: list[Path]) -> tuple[dict, dict, dict]:
-    """({(contour, method): result}, {folder: span_s}, {(contour, method): method_s})."""
-    results, spans, times = {}, {}, {}
+def load(folders: list[Path]) -> tuple[dict, dict, dict, dict]:
+    """({(contour, method): result}, {folder: span_s}, {(contour, method): method_s},
+    {folder: wall_s})."""
+    results, spans, times, walls = {}, {}, {}, {}
     for f in folders:
         if not (f / "contours").is_dir():
             raise MdrltError(f"{f}: not a `mdrlt reproduce` folder (no contours/)")
@@ -50,13 +53,14 @@ def load(folders: list[Path]) -> tuple[dict, dict, dict]:
                 if (res := finished(p)) is not None:  # a damaged file counts as unfinished
                     results[d.name, m] = res
                     done[m] = p.stat().st_mtime
+                    walls[str(f)] = round(walls.get(str(f), 0.0) + res.get("wall_s", 0.0), 1)
             ends += done.values()
             for prev, m in zip(METHODS, METHODS[1:]):
                 if prev in done and m in done:
                     times[d.name, m] = round(done[m] - done[prev], 1)
         if starts and ends:
             spans[str(f)] = round(max(ends) - min(starts), 1)
-    return results, spans, times
+    return results, spans, times, walls
 
 
 def complete(results: dict) -> set[str]:
@@ -83,7 +87,7 @@ def main():
     ap.add_argument("--new", type=Path, nargs="+", required=True)
     ap.add_argument("--markdown", action="store_true", help="only the table of mean scores")
     args = ap.parse_args()
-    (old, old_span, old_t), (new, new_span, new_t) = load(args.old), load(args.new)
+    (old, old_span, old_t, old_w), (new, new_span, new_t, new_w) = load(args.old), load(args.new)
     if args.markdown:
         print(markdown(old, new))
         return
@@ -102,7 +106,8 @@ def main():
     print(json.dumps(dict(
         compared=len(both), identical=len(both) - len(different), different=different,
         only_old=len(set(old) - set(new)), only_new=len(set(new) - set(old)),
-        span_s=dict(old=old_span, new=new_span), wall_s=wall, method_s=method_s), indent=1))
+        span_s=dict(old=old_span, new=new_span), folder_wall_s=dict(old=old_w, new=new_w),
+        wall_s=wall, method_s=method_s), indent=1))
 
 
 if __name__ == "__main__":

@@ -49,6 +49,7 @@ from mdrlt.contours import Contour, load_contour, testbed_names
 from mdrlt.episode import Episode
 from mdrlt.errors import MdrltError
 from mdrlt.plan import make_plan
+from mdrlt.registry import REWARDS
 from mdrlt.sim.simulator import CuttingSim
 
 SUITE = containers.TaggedTasks()
@@ -140,8 +141,8 @@ class TensionTask(base.Task):
         self.contour, self.cfg = contour, cfg
         if cfg.offset_frame not in ("sheet", "blade"):
             raise MdrltError(f"offset_frame {cfg.offset_frame!r}: choose sheet or blade")
-        if cfg.reward not in ("dense", "final"):
-            raise MdrltError(f"reward {cfg.reward!r}: choose dense or final")
+        if cfg.reward not in REWARDS:
+            raise MdrltError(f"reward {cfg.reward!r}: choose from {', '.join(REWARDS)}")
         self.plan = make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm)
         n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
