@@ -1,8 +1,8 @@
 """Reproduce the seed's evaluation: every method on every contour with the same trials, then
 Table 1, Fig. 8 (mean relative improvement over NTB) and Fig. 9 (reliability).
 
-Output directory: `contours/<name>/<method>.json` (each method's trials and seconds, `wall_s`,
-written when done, so rerunning resumes; a damaged one is redone),
+Output directory: `contours/<name>/<method>.json` (each method's trials, its seconds `wall_s`
+and its CPU seconds `cpu_s` (this process and its workers), written when done, so rerunning resumes; a damaged one is redone),
 `contours/<name>/search_<method>/` (search runs), `contours/<name>/settings.json` (what
 produced them: a rerun with other settings is refused, see `mdrlt.rundir`), `table1.csv`,
 `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
@@ -23,6 +23,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
                             PROFILES)
+from mdrlt.search.executors import worker_cpu_s
 from mdrlt.rundir import claim, contour_settings, finished, record, write_json
 
 
@@ -51,7 +52,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = out / "contours" / contour.name / f"{method}.json"
     if (res := finished(path)) is not None:
         return res
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu_s()
     if method in BASELINES:
         run = run_baseline(contour, method, trials, seed, config,
                            candidates=BASELINE_CANDIDATES[profile], quiet=quiet)
@@ -61,11 +62,17 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
         run_search(contour, method, search_dir, profile, seed, config, workers, executor,
                    ray_address, quiet)
         run = cut_with_run(contour, search_dir, method, trials, seed, config)
-    # wall_s: this sitting's seconds (a method resumed part-way counts what was left)
-    res = {**run.to_json(), "wall_s": round(time.perf_counter() - start, 1)}
+    # this sitting's seconds (a method resumed part-way counts what was left)
+    res = {**run.to_json(), "wall_s": round(time.perf_counter() - start, 1),
+           "cpu_s": round(_cpu_s() - cpu, 1)}
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, res)
     return res
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process (all its threads) and of the jobs its workers ran."""
+    return time.process_time() + worker_cpu_s()
 
 
 def profile_settings(profile: str) -> dict:

@@ -28,9 +28,10 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
         rows = list(csv.DictReader(f))
     saved = json.loads((out / "summary.json").read_text())
     assert saved == json.loads(json.dumps(summary))
-    for f in (out / "contours").glob("*/*.json"):  # each method's seconds
+    for f in (out / "contours").glob("*/*.json"):  # each method's seconds and CPU seconds
         if f.name != "settings.json":
-            assert json.loads(f.read_text())["wall_s"] > 0, f
+            res = json.loads(f.read_text())
+            assert res["wall_s"] > 0 and res["cpu_s"] > 0, f
     for name in ("H", "K"):
         for m in experiments.METHODS:
             trials = [float(r["symmetric_difference_mm2"]) for r in rows

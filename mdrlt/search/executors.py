@@ -6,6 +6,7 @@ from __future__ import annotations
 import atexit
 import multiprocessing
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence
 
@@ -15,6 +16,25 @@ from mdrlt.errors import MdrltError
 
 EXECUTORS = ("local", "ray")
 _POOLS: dict[int, ProcessPoolExecutor] = {}
+_WORKER_CPU_S = [0.0]  #: CPU seconds the jobs took in pool or Ray workers, this session
+
+
+def worker_cpu_s() -> float:
+    """CPU seconds (all threads) spent by jobs in worker processes so far (`run_jobs`); jobs
+    run in this process count in its own `time.process_time()`."""
+    return _WORKER_CPU_S[0]
+
+
+def _timed(fn: Callable, job):
+    """fn(job) in a worker, and the CPU seconds it took there."""
+    t = time.process_time()
+    return fn(job), time.process_time() - t
+
+
+def _collect(timed) -> object:
+    result, cpu = timed
+    _WORKER_CPU_S[0] += cpu
+    return result
 
 
 def _warm_up():
@@ -59,10 +79,10 @@ def run_jobs(fn: Callable, jobs: Sequence, executor: str = "local", workers: int
                 bar.update()
         else:
             pool = _pool(workers)
-            futures = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
+            futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
             try:
                 for fut in as_completed(futures):
-                    results[futures[fut]] = fut.result()
+                    results[futures[fut]] = _collect(fut.result())
                     bar.update()
             except BaseException:
                 for fut in futures:
@@ -81,10 +101,10 @@ def _run_ray(fn, jobs, workers, address, results, bar):
     if not ray.is_initialized():
         kw = dict(address=address) if address else dict(num_cpus=workers)
         ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True, **kw)
-    remote = ray.remote(num_cpus=1)(fn)
-    pending = {remote.remote(job): i for i, job in enumerate(jobs)}
+    remote = ray.remote(num_cpus=1)(_timed)
+    pending = {remote.remote(fn, job): i for i, job in enumerate(jobs)}
     while pending:
         done, _ = ray.wait(list(pending), num_returns=1)
         for ref in done:
-            results[pending.pop(ref)] = ray.get(ref)
+            results[pending.pop(ref)] = _collect(ray.get(ref))
             bar.update()
