@@ -18,7 +18,8 @@ from pathlib import Path
 
 from mdrlt.errors import MdrltError
 from mdrlt.registry import (ALGORITHMS, BASELINE_CANDIDATES, DEFAULT_CANDIDATES,
-                            DEFAULT_PROFILE, HELP, LEARNED, METHODS, PROFILES, REWARDS)
+                            DEFAULT_PROFILE, HELP, LEARNED, METHODS, PROFILES, REWARDS,
+                            method_cost)
 from mdrlt.rundir import (check_out_dir, check_out_file, check_path, check_reproduction,
                           check_search_run)
 
@@ -93,24 +94,6 @@ def _order_episodes(contour, config) -> int:
     if _order_cache(contour, config).exists():
         return 0
     return int(round(order_search_cost(contour, kind)["episodes"]))
-
-
-def _method_cost(contour, method: str, trials: int, candidates: int, profile: str) -> Counter:
-    """Upper bounds of one method's work on one contour (no order search)."""
-    cost = Counter(episodes=trials)
-    if method in ("sfp", "stp"):
-        cost["episodes"] += candidates
-    elif method in LEARNED and profile:
-        from mdrlt.contours import split_segments
-        prof, n = PROFILES[profile], len(split_segments(contour))
-        m = prof.candidates(method, n)
-        policies = prof.policies_trained(method, n)
-        scored = m * (1 if method == "sdrlt" else n)
-        combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
-        base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
-        cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=scored + policies + combos + base)
-    return cost
 
 
 def _load(spec: str):
@@ -213,7 +196,7 @@ def cmd_cut(args) -> int:
     _needs_run(args)
     if args.video:
         check_out_file(args.video, "--video")
-    cost = _method_cost(c, args.method, args.trials, args.candidates, None)
+    cost = method_cost(c, args.method, args.trials, args.candidates, None)
     if args.method not in LEARNED:
         cost["episodes"] += _order_episodes(c, _config(args))
     _say_cost(args, f"{c.name} {args.method}", cost)
@@ -320,7 +303,7 @@ def cmd_search(args) -> int:
     claim({out: contour_settings(c, variant=args.variant, seed=args.seed,
                                  profile=profile_settings(args.profile),
                                  config=Config().to_dict())}, args.overwrite)
-    cost = _method_cost(c, args.variant, 0, 0, args.profile)
+    cost = method_cost(c, args.variant, 0, 0, args.profile)
     cost["episodes"] += _order_episodes(c, Config())
     _say_cost(args, f"{c.name} {args.variant} search ({args.profile})", cost)
     sel = run_search(c, args.variant, args.out, profile=args.profile, seed=args.seed,
@@ -341,7 +324,7 @@ def cmd_reproduce(args) -> int:
     contours = resolve_contours(args.contours)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     cands = BASELINE_CANDIDATES[args.profile]
-    per_method = {m: sum((_method_cost(c, m, args.trials, cands, args.profile)
+    per_method = {m: sum((method_cost(c, m, args.trials, cands, args.profile)
                           for c in contours), Counter()) for m in methods}
     order = sum(_order_episodes(c, Config()) for c in contours)
     cost = sum(per_method.values(), Counter(episodes=order))
@@ -512,7 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--trials", type=int, default=10)
     rp.add_argument("--seed", type=int, default=0)
     rp.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES))
-    rp.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")
+    rp.add_argument("--workers", type=int,
+                    help="processes (default: the cores); with several contours each runs "
+                         "whole contours, the longest first, with the same results as one")
     rp.add_argument("--executor", default="local", choices=["local", "ray"])
     rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     rp.add_argument("--out", required=True, type=_path,

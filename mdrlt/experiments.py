@@ -13,6 +13,8 @@ from __future__ import annotations
 import csv
 import json
 import time
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +24,8 @@ from mdrlt.contours import Contour, get_testbed, load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
-                            PROFILES)
-from mdrlt.search.executors import worker_cpu_s
+                            PROFILES, SearchProfile, method_cost)
+from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import claim, contour_settings, finished, record, write_json
 
 
@@ -47,15 +49,17 @@ def resolve_contours(specs: list[str]) -> list[Contour]:
 
 
 def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
-               profile: str, workers, executor, ray_address, config: Config,
-               quiet: bool) -> dict:
+               profile: str | SearchProfile, candidates: int, workers, executor, ray_address,
+               config: Config, quiet: bool) -> dict:
+    """One method's result on one contour (resuming): a baseline choosing from `candidates`
+    pinch points, or a search of `profile` and its trials."""
     path = out / "contours" / contour.name / f"{method}.json"
     if (res := finished(path)) is not None:
         return res
     start, cpu = time.perf_counter(), _cpu_s()
     if method in BASELINES:
-        run = run_baseline(contour, method, trials, seed, config,
-                           candidates=BASELINE_CANDIDATES[profile], quiet=quiet)
+        run = run_baseline(contour, method, trials, seed, config, candidates=candidates,
+                           quiet=quiet)
     else:
         from mdrlt.search.multipoint import cut_with_run, run_search
         search_dir = path.parent / f"search_{method}"
@@ -89,13 +93,52 @@ def run_settings(contour: Contour, trials: int, seed: int, profile: str, config:
                             profile=profile_settings(profile), config=config.to_dict())
 
 
+@dataclass(frozen=True)
+class ContourJob:
+    """Every method of one contour, in one process (a reproduction's unit of parallel work);
+    the profile's sizes travel with it (a worker need not know its name)."""
+
+    contour: Contour
+    methods: tuple
+    out: Path
+    trials: int
+    seed: int
+    search: SearchProfile
+    candidates: int  #: the baselines' pinch-point candidates
+    config: Config
+
+
+def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address=None,
+                quiet: bool = False, bars: bool = True) -> dict[str, dict]:
+    """{method: result} of the job's contour (resuming); `bars`: the searches' progress bars."""
+    out = {}
+    for m in job.methods:
+        if not quiet:
+            print(f"[reproduce] {job.contour.name} {LABELS[m]}", flush=True)
+        out[m] = run_method(job.contour, m, job.out, job.trials, job.seed, job.search,
+                            job.candidates, workers, executor, ray_address, job.config,
+                            quiet or not bars)
+    return out
+
+
+def _work(job: ContourJob) -> float:
+    """A contour's expected work, to start the longest first: its episodes plus its training
+    steps at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
+    costs = [method_cost(job.contour, m, job.trials, job.candidates, job.search)
+             for m in job.methods]
+    return sum(c["episodes"] + c["steps"] / 45 for c in costs)
+
+
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
               seed: int = 0, profile: str = DEFAULT_PROFILE, workers=None, executor: str = "local",
               ray_address=None, config: Config | None = None, quiet: bool = False,
               overwrite: bool = False) -> dict:
     """Run everything (resuming) and write the tables and figures; returns the summary.
     A contour's folder holding other settings is refused before any work, unless
-    `overwrite` (then it starts over)."""
+    `overwrite` (then it starts over). With several local workers and several contours, each
+    worker runs whole contours, the longest first (every contour is seeded on its own, so the
+    results are those of one process); otherwise the contours run one by one, each search's
+    jobs spread over the workers (or Ray)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")
@@ -105,14 +148,19 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     config = config or Config()
     claim({out / "contours" / c.name: run_settings(c, trials, seed, profile, config)
            for c in contours}, overwrite)
-    results: dict[str, dict[str, dict]] = {}
-    for c in contours:
-        results[c.name] = {}
-        for m in methods:
-            if not quiet:
-                print(f"[reproduce] {c.name} {LABELS[m]}", flush=True)
-            results[c.name][m] = run_method(c, m, out, trials, seed, profile, workers,
-                                            executor, ray_address, config, quiet)
+    jobs = [ContourJob(c, tuple(methods), out, trials, seed, PROFILES[profile],
+                       BASELINE_CANDIDATES[profile], config) for c in contours]
+    pool = min(workers or default_workers(), len(jobs)) if executor == "local" else 1
+    if pool > 1:
+        first = sorted(jobs, key=_work, reverse=True)
+        # in a worker: each method's line, but no progress bars
+        done = dict(zip((j.contour.name for j in first), run_jobs(
+            partial(run_contour, quiet=quiet, bars=False), first, workers=pool,
+            desc="reproduce: contours", quiet=quiet)))
+        results = {c.name: done[c.name] for c in contours}
+    else:
+        results = {j.contour.name: run_contour(j, workers, executor, ray_address, quiet)
+                   for j in jobs}
     summary = summarize(results, methods, dict(trials=trials, seed=seed, profile=profile),
                         closed={c.name: c.closed for c in contours})
     write_outputs(summary, out)

@@ -4,6 +4,7 @@ here (nothing heavy is imported)."""
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -167,3 +168,24 @@ PROFILES = {
 DEFAULT_PROFILE = "residual"
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=10, paper=30)
+
+
+def method_cost(contour, method: str, trials: int, candidates: int,
+                profile: str | SearchProfile | None) -> Counter:
+    """Upper bounds of one method's work on one contour (no order search): `episodes`,
+    `policies` trained and their environment `steps` (a profile: its name or its sizes)."""
+    cost = Counter(episodes=trials)
+    if method in ("sfp", "stp"):
+        cost["episodes"] += candidates
+    elif method in LEARNED and profile:
+        from mdrlt.contours import split_segments
+        prof = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
+        n = len(split_segments(contour))
+        m = prof.candidates(method, n)
+        policies = prof.policies_trained(method, n)
+        scored = m * (1 if method == "sdrlt" else n)
+        combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
+        base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
+        cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
+                    episodes=scored + policies + combos + base)
+    return cost

@@ -56,6 +56,12 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
     assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())
     assert again == summary
 
+    pooled = experiments.reproduce(contours, tmp_path / "pooled", **{**kw, "workers": 2})
+    assert pooled == summary  # a worker per contour: the same results as one process
+    for f in (tmp_path / "pooled" / "contours").glob("*/*.json"):
+        if f.name != "settings.json":  # timed in the worker that ran it
+            assert json.loads(f.read_text())["cpu_s"] > 0, f
+
 
 def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch):
     import shutil

@@ -114,15 +114,17 @@ def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0)) -> Te
                              reverse=manifest["reversed"], config=config)
 
 
-def run_search(contour: Contour, variant: str, out_dir, profile: str = DEFAULT_PROFILE, seed: int = 0,
+def run_search(contour: Contour, variant: str, out_dir,
+               profile: str | SearchProfile = DEFAULT_PROFILE, seed: int = 0,
                config: Config | None = None, workers: int | None = None,
                executor: str = "local", ray_address: str | None = None,
                quiet: bool = False) -> dict:
-    """Run (or resume) a search into `out_dir`; returns the search summary (selection.json)."""
-    if profile not in PROFILES:
+    """Run (or resume) a search into `out_dir` with a profile (a name of `PROFILES`, or its
+    sizes); returns the search summary (selection.json)."""
+    if not isinstance(profile, SearchProfile) and profile not in PROFILES:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     config = config or Config()
-    prof = PROFILES[profile]
+    prof = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest = plan_search(contour, variant, prof, seed, config, quiet)
