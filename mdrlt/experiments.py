@@ -2,10 +2,12 @@
 Table 1, Fig. 8 (mean relative improvement over NTB) and Fig. 9 (reliability).
 
 Output directory: `contours/<name>/<method>.json` (each method's trials, its seconds `wall_s`
-and its CPU seconds `cpu_s` (this process and its workers), written when done, so rerunning resumes; a damaged one is redone),
-`contours/<name>/search_<method>/` (search runs), `contours/<name>/settings.json` (what
-produced them: a rerun with other settings is refused, see `mdrlt.rundir`), `table1.csv`,
-`table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+and its CPU seconds `cpu_s`, of this process and its workers; written when done, so rerunning
+resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search runs),
+`contours/<name>/settings.json` (what produced them: a rerun with other settings is refused,
+see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+On a contour without joint areas MDRLT-2 has no fixed pin and is MDRLT-1: its file repeats
+MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own.
 """
 
 from __future__ import annotations
@@ -56,6 +58,13 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = out / "contours" / contour.name / f"{method}.json"
     if (res := finished(path)) is not None:
         return res
+    if method == "mdrlt2" and not _joint_pins(contour, profile, seed, config):
+        # no joint area, no fixed pin: MDRLT-2 is MDRLT-1 (the same draw, policies and trials)
+        twin = run_method(contour, "mdrlt1", out, trials, seed, profile, candidates, workers,
+                          executor, ray_address, config, quiet)
+        res = {**twin, "method": method, "same_as": "mdrlt1", "wall_s": 0.0, "cpu_s": 0.0}
+        write_json(path, res)
+        return res
     start, cpu = time.perf_counter(), _cpu_s()
     if method in BASELINES:
         run = run_baseline(contour, method, trials, seed, config, candidates=candidates,
@@ -72,6 +81,13 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, res)
     return res
+
+
+def _joint_pins(contour: Contour, profile, seed: int, config: Config) -> list:
+    """MDRLT-2's fixed pins on `contour` (its setup phase; the order search is cached)."""
+    from mdrlt.search.multipoint import plan_search
+    search = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
+    return plan_search(contour, "mdrlt2", search, seed, config)["fixed_pins"]
 
 
 def _cpu_s() -> float:

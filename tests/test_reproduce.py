@@ -115,3 +115,28 @@ def test_dry_run_prints_the_work_and_writes_nothing(tmp_path, capsys, monkeypatc
     assert cost["methods"]["sdrlt"]["steps"] == 2 * n * 20 * 500
     assert cost["methods"]["ntb"] == dict(episodes=6, policies=0, steps=0)
     assert cost["policies"] == 2 * n and cost["order_search_episodes"] > 0
+
+
+def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path, monkeypatch):
+    """No joint area, no fixed pin: MDRLT-2's file repeats MDRLT-1's, and its own search (run
+    here to check) would cut exactly the same trials."""
+    from mdrlt.contours import Contour, split_segments
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    x = np.linspace(0.0, 100.0, 51)
+    arc = Contour("arc", np.c_[x, 40.0 + 0.002 * (x - 50.0) ** 2], closed=False)
+    assert len(split_segments(arc)) == 1
+    out = tmp_path / "repro"
+    experiments.reproduce([arc], out, methods=("ntb", "mdrlt1", "mdrlt2"), trials=2,
+                          profile="tiny", workers=1, config=SMALL, quiet=True)
+    one, two = (json.loads((out / "contours" / "arc" / f"{m}.json").read_text())
+                for m in ("mdrlt1", "mdrlt2"))
+    assert two["same_as"] == "mdrlt1" and two["method"] == "mdrlt2"
+    assert two["trials"] == one["trials"] and two["fixed_pins"] == []
+    assert not (out / "contours" / "arc" / "search_mdrlt2").exists()
+    own = tmp_path / "own"
+    multipoint.run_search(arc, "mdrlt2", own, "tiny", seed=0, config=SMALL, workers=1, quiet=True)
+    run = multipoint.cut_with_run(arc, own, "mdrlt2", 2, 0, SMALL)
+    assert run.to_json()["trials"] == one["trials"]
+    assert experiments._joint_pins(load_contour("H"), "tiny", 0, SMALL)  # H has a joint
