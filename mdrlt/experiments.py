@@ -50,12 +50,27 @@ def resolve_contours(specs: list[str]) -> list[Contour]:
     return out
 
 
+def method_path(folder, contour: str, method: str) -> Path:
+    """Where a reproduction folder keeps a method's result on a contour."""
+    return Path(folder) / "contours" / contour / f"{method}.json"
+
+
+def finished_methods(folder, methods=METHODS) -> dict[str, dict[str, dict]]:
+    """{contour: {method: result}} of a reproduction folder's finished methods, contours in
+    name order (a damaged result counts as unfinished)."""
+    root = Path(folder) / "contours"
+    if not root.is_dir():
+        raise MdrltError(f"{folder}: not a `mdrlt reproduce` folder (no contours/)")
+    return {d.name: {m: r for m in methods if (r := finished(method_path(folder, d.name, m)))
+                     is not None} for d in sorted(root.iterdir()) if d.is_dir()}
+
+
 def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
                profile: str | SearchProfile, candidates: int, workers, executor, ray_address,
                config: Config, quiet: bool) -> dict:
     """One method's result on one contour (resuming): a baseline choosing from `candidates`
     pinch points, or a search of `profile` and its trials."""
-    path = out / "contours" / contour.name / f"{method}.json"
+    path = method_path(out, contour.name, method)
     if (res := finished(path)) is not None:
         return res
     if method == "mdrlt2" and not _joint_pins(contour, profile, seed, config):

@@ -8,7 +8,8 @@ same, and how long did each take? Prints one JSON object.
   folders, before any work) to the last method result, over that side's folders; a side
   stopped and resumed counts the pause too;
 - `folder_wall_s`: per folder, the sum of its methods' own `wall_s` (one process's time;
-  a method resumed part-way counts only what was left);
+  a method resumed part-way counts only what was left); `folder_cpu_s`: the same for their
+  CPU seconds `cpu_s` (this process and its workers; recorded since 04a9a81, absent before);
 - `wall_s` per side and method: the sum of the methods' own `wall_s` (recorded since the
   prefix cache landed; absent in older folders), over the contours that side finished all six
   methods of;
@@ -30,37 +31,32 @@ from pathlib import Path
 
 from shapes import cli
 
-from mdrlt.errors import MdrltError
-from mdrlt.rundir import finished
-
-METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
+from mdrlt.experiments import finished_methods, method_path
+from mdrlt.registry import METHODS
 
 
-def load(folders: list[Path]) -> tuple[dict, dict, dict, dict]:
+def load(folders: list[Path]) -> tuple[dict, dict, dict, dict, dict]:
     """({(contour, method): result}, {folder: span_s}, {(contour, method): method_s},
-    {folder: wall_s})."""
-    results, spans, times, walls = {}, {}, {}, {}
+    {folder: wall_s}, {folder: cpu_s})."""
+    results, spans, times, walls, cpus = {}, {}, {}, {}, {}
     for f in folders:
-        if not (f / "contours").is_dir():
-            raise MdrltError(f"{f}: not a `mdrlt reproduce` folder (no contours/)")
         starts, ends = [], []
-        for d in sorted((f / "contours").iterdir()):
-            if (d / "settings.json").is_file():
-                starts.append((d / "settings.json").stat().st_mtime)
-            done = {}
-            for m in METHODS:
-                p = d / f"{m}.json"
-                if (res := finished(p)) is not None:  # a damaged file counts as unfinished
-                    results[d.name, m] = res
-                    done[m] = p.stat().st_mtime
-                    walls[str(f)] = round(walls.get(str(f), 0.0) + res.get("wall_s", 0.0), 1)
+        for name, res in finished_methods(f).items():
+            if (settings := f / "contours" / name / "settings.json").is_file():
+                starts.append(settings.stat().st_mtime)
+            done = {m: method_path(f, name, m).stat().st_mtime for m in res}
+            for m, r in res.items():
+                results[name, m] = r
+                walls[str(f)] = round(walls.get(str(f), 0.0) + r.get("wall_s", 0.0), 1)
+                if "cpu_s" in r:
+                    cpus[str(f)] = round(cpus.get(str(f), 0.0) + r["cpu_s"], 1)
             ends += done.values()
             for prev, m in zip(METHODS, METHODS[1:]):
                 if prev in done and m in done:
-                    times[d.name, m] = round(done[m] - done[prev], 1)
+                    times[name, m] = round(done[m] - done[prev], 1)
         if starts and ends:
             spans[str(f)] = round(max(ends) - min(starts), 1)
-    return results, spans, times, walls
+    return results, spans, times, walls, cpus
 
 
 def complete(results: dict) -> set[str]:
@@ -87,7 +83,8 @@ def main():
     ap.add_argument("--new", type=Path, nargs="+", required=True)
     ap.add_argument("--markdown", action="store_true", help="only the table of mean scores")
     args = ap.parse_args()
-    (old, old_span, old_t, old_w), (new, new_span, new_t, new_w) = load(args.old), load(args.new)
+    (old, old_span, old_t, old_w, old_c), (new, new_span, new_t, new_w, new_c) = \
+        load(args.old), load(args.new)
     if args.markdown:
         print(markdown(old, new))
         return
@@ -107,6 +104,7 @@ def main():
         compared=len(both), identical=len(both) - len(different), different=different,
         only_old=len(set(old) - set(new)), only_new=len(set(new) - set(old)),
         span_s=dict(old=old_span, new=new_span), folder_wall_s=dict(old=old_w, new=new_w),
+        folder_cpu_s=dict(old=old_c, new=new_c),
         wall_s=wall, method_s=method_s), indent=1))
 
 

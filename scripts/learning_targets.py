@@ -19,22 +19,20 @@ import numpy as np
 from shapes import cli
 
 from mdrlt.errors import MdrltError
+from mdrlt.experiments import finished_methods
+from mdrlt.registry import LEARNED, METHODS
 from mdrlt.rundir import finished
-
-METHODS = ("ntb", "sfp", "stp", "sdrlt", "mdrlt1", "mdrlt2")
-LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")
 
 
 def load(folders: list[Path]) -> dict:
-    """{contour: {method: result}} for every finished method of every contour."""
+    """{contour: {method: result}} for every contour with all six methods finished."""
     out = {}
     for f in folders:
-        for d in sorted((f / "contours").iterdir()):
-            res = {m: r for m in METHODS if (r := finished(d / f"{m}.json")) is not None}
-            sel = finished(d / "search_sdrlt" / "selection.json")
+        for name, res in finished_methods(f).items():
+            sel = finished(f / "contours" / name / "search_sdrlt" / "selection.json")
             if len(res) == len(METHODS) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
-                out[d.name] = res
+                out[name] = res
     return out
 
 
@@ -100,9 +98,6 @@ def main():
     ap.add_argument("--contours", nargs="+", metavar="NAME",
                     help="only these contours (e.g. those another evaluation has finished)")
     args = ap.parse_args()
-    missing = [str(f) for f in args.folders if not (f / "contours").is_dir()]
-    if missing:
-        raise MdrltError("not a `mdrlt reproduce` folder (no contours/): " + ", ".join(missing))
     results = load(args.folders)
     if args.contours:
         results = {k: v for k, v in results.items() if k in args.contours}

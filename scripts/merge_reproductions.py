@@ -16,7 +16,7 @@ from pathlib import Path
 from shapes import cli
 
 from mdrlt.errors import MdrltError
-from mdrlt.experiments import summarize, write_outputs
+from mdrlt.experiments import finished_methods, summarize, write_outputs
 from mdrlt.rundir import finished
 
 
@@ -30,11 +30,12 @@ def merge(folders: list[Path]) -> dict:
         if settings not in (None, s["settings"]) or methods not in (None, s["methods"]):
             raise MdrltError(f"{f}: other settings or methods than {folders[0]}")
         settings, methods = s["settings"], s["methods"]
+        done = finished_methods(f, methods)
         for name in s["contours"]:
             if name in results:
                 raise MdrltError(f"{f}: contour {name} is in two folders")
-            results[name] = {m: finished(f / "contours" / name / f"{m}.json") for m in methods}
-            if None in results[name].values():
+            results[name] = done.get(name, {})
+            if len(results[name]) != len(methods):
                 raise MdrltError(f"{f}: contour {name} has unreadable method results")
             closed[name] = s["closed"].get(name)
     return summarize(results, methods, dict(settings, merged_from=[str(f) for f in folders]),
