@@ -284,7 +284,8 @@ def cmd_train(args) -> int:
         from dataclasses import replace
 
         from mdrlt.search.jobs import CandidateJob, base_offset
-        job = CandidateJob(c, task, cfg, str(out), args.seed, 0, base_grid=grid)
+        job = CandidateJob(c, task, cfg, str(out), args.seed, 0, base_grid=grid,
+                           base_search=prof.base_search)
         task = replace(task, base_offset_mm=base_offset(job, out))
     summary = train_policy(c, task, cfg, args.out, quiet=args.json, overwrite=args.overwrite)
     print(json.dumps(summary) if args.json else

@@ -28,6 +28,8 @@ MOST_LIKELY_ACTION = True
 #: (`TensionTaskConfig.reward`; the default first)
 ALGORITHMS = ("trpo", "ppo")
 REWARDS = ("dense", "final")
+#: how a finalist searches its base offset on the profile's grid (`SearchProfile.base_search`)
+BASE_SEARCHES = ("grid", "descent")
 #: the first trial number of selection trials (varied episodes that choose between a trained
 #: policy and its untrained start): evaluation trials are 0, 1, ..., so the two never meet
 #: below 10,000 evaluation trials
@@ -85,8 +87,18 @@ class SearchProfile:
     #: 0: around holding still
     base_grid: int = 0
     base_radius_mm: float = 4.0
+    #: "grid": score every offset of the grid; "descent": steepest descent on it from holding
+    #: still (`search.jobs.lattice_descent`; replayed on the 74 finalists' 5 x 5 grids of the
+    #: 14 anchors it scores 10.4 offsets and picks the grid's best on 72,
+    #: `scripts/base_search_replay.py`)
+    base_search: str = "grid"
     #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_grid", "base_radius_mm")
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_grid", "base_radius_mm", "base_search")
+
+    def __post_init__(self):
+        if self.base_search not in BASE_SEARCHES:
+            raise ValueError(f"unknown base search {self.base_search!r}; choose from "
+                             f"{', '.join(BASE_SEARCHES)}")
 
     def base_offsets(self) -> tuple[tuple[float, float], ...]:
         """The grid a finalist's base offset is searched on (mm), holding still first; ()

@@ -90,3 +90,49 @@ def test_train_with_the_residual_profile_searches_its_base_offset_first(tmp_path
     assert len(base["grid"]) == 5  # holding still and the 4 corners
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["task"].get("base_offset_mm", [0.0, 0.0]) == base["base_offset_mm"]
+
+
+def test_lattice_descent_walks_to_the_grids_best_with_fewer_scores():
+    from mdrlt.search.jobs import lattice_descent
+    grid = PROFILES["residual"].base_offsets()  # 5 x 5, holding still first
+    calls = []
+
+    def bowl(o):  # lowest at (4, -2)
+        calls.append(o)
+        return (o[0] - 4.0) ** 2 + (o[1] + 2.0) ** 2
+
+    scores = lattice_descent(grid, bowl)
+    assert min(scores, key=scores.get) == (4.0, -2.0)
+    assert len(calls) == len(set(calls)) == len(scores) < len(grid)  # each scored once
+    flat = lattice_descent(grid, lambda o: 1.0)  # no neighbour is lower: it stays
+    assert list(flat) == [(0.0, 0.0)] + [o for o in grid if max(map(abs, o)) == 2.0]
+
+
+def test_a_descent_base_search_scores_a_subset_of_the_grid_with_the_same_episodes(tmp_path):
+    grid = ((0.0, 0.0), (-4.0, 0.0), (4.0, 0.0), (0.0, 4.0), (4.0, 4.0), (-4.0, 4.0))
+    job = CandidateJob(LINE, TARGETS, None, str(tmp_path), 0, 0)
+    _, every = best_base_offset(job, grid, SMALL)
+    best, some = best_base_offset(job, grid, SMALL, "descent")
+    assert some.items() <= every.items() and (0.0, 0.0) in some
+    assert all(some[best] <= every[o] for o in grid if max(abs(o[0] - best[0]),
+                                                           abs(o[1] - best[1])) <= 4.0)
+    with pytest.raises(ValueError, match="base search"):
+        replace(PROFILES["residual"], base_search="random")
+    assert "base_search" not in record(PROFILES["residual"])  # runs before it resume
+
+
+def test_the_replay_reads_recorded_grids_and_skips_descents(tmp_path):
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from base_search_replay import replay
+    grid = [list(o) for o in PROFILES["residual"].base_offsets()]
+    far = [abs(x - 4.0) + abs(y - 4.0) for x, y in grid]  # the grid's best: (4, 4)
+    path = tmp_path / "0_00" / "train_base.json"
+    path.parent.mkdir()
+    path.write_text(json.dumps(dict(grid=grid, base_offset_mm=[4.0, 4.0], scores_mm2=far)))
+    # from (0, 0) its 8 neighbours, then (2, 2)'s 5 new ones: 14 of 25
+    assert replay(path) == dict(same=True, scored=14, grid=25, still_best=False, lost=0.0)
+    path.write_text(json.dumps(dict(grid=grid, search="descent", base_offset_mm=[4.0, 4.0],
+                                    scores_mm2=[None] * 25)))
+    assert replay(path) is None

@@ -15,7 +15,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0, ranking_score
+from mdrlt.registry import BASE_SEARCHES, MOST_LIKELY_ACTION, SELECTION_TRIAL0, ranking_score
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -42,8 +42,10 @@ class CandidateJob:
     selection_trials: int = 0
     selection_config: Config | None = None
     #: with `train`: offsets (mm) to search the task's base offset on before training
-    #: (`best_base_offset`; () keeps the task's)
+    #: (`best_base_offset`; () keeps the task's), every one of them ("grid") or by steepest
+    #: descent from holding still ("descent", `lattice_descent`)
     base_grid: tuple = ()
+    base_search: str = "grid"
 
     @property
     def policy(self) -> Path | None:
@@ -98,28 +100,65 @@ class HoldBase:
         return np.zeros(2, np.float32), None
 
 
-def best_base_offset(job: CandidateJob, grid, config: Config) -> tuple[tuple[float, float], dict]:
-    """The offset of `grid` that, held by `HoldBase`, cuts the candidate's episode of `config`
-    (trial 0) best; the first on ties (grids list holding still first), and the scores."""
+def lattice_descent(grid, score) -> dict:
+    """Steepest descent on a square grid of offsets from its first point: move to the best of
+    its (up to 8) neighbours while that scores lower, the first in grid order on ties;
+    returns {offset: score} of the points it scored."""
+    grid = [(float(x), float(y)) for x, y in grid]
+    step = min(abs(a - b) for o in grid for p in grid for a, b in zip(o, p) if a != b)
     scores = {}
-    for o in grid:
-        o = (float(o[0]), float(o[1]))
+
+    def rank(o):
+        return scores[o], grid.index(o)
+
+    here = grid[0]
+    scores[here] = score(here)
+    while True:
+        near = [o for o in grid if 0 < max(abs(o[0] - here[0]), abs(o[1] - here[1])) <=
+                step * (1 + 1e-9)]
+        for o in near:
+            if o not in scores:
+                scores[o] = score(o)
+        best = min(near, key=rank)
+        if scores[best] >= scores[here]:
+            return scores
+        here = best
+
+
+def best_base_offset(job: CandidateJob, grid, config: Config, search: str = "grid") \
+        -> tuple[tuple[float, float], dict]:
+    """The offset of `grid` that, held by `HoldBase`, cuts the candidate's episode of `config`
+    (trial 0) best, among every offset of the grid ("grid") or those `lattice_descent` scores
+    ("descent"); the first on ties (grids list holding still first), and the scores."""
+    def held(o):
         still = o == (0.0, 0.0)
         task = replace(job.task, base_offset_mm=o)
         s, unstable = candidate_score(replace(job, task=task), None if still else HoldBase(),
                                       config, 0)
-        scores[o] = ranking_score(s, unstable)
-    return min(scores, key=scores.get), scores
+        return ranking_score(s, unstable)
+
+    grid = [(float(x), float(y)) for x, y in grid]
+    if search == "descent":
+        scores = lattice_descent(grid, held)
+    elif search == "grid":
+        scores = {o: held(o) for o in grid}
+    else:
+        raise ValueError(f"unknown base search {search!r}; choose from {BASE_SEARCHES}")
+    return min(scores, key=lambda o: (scores[o], grid.index(o))), scores
 
 
 def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
     """The job's base offset, searched on its nominal episode (kept beside its training run,
-    in `<out>_base.json`)."""
+    in `<out>_base.json`, with the score of every offset of the grid it scored, null where
+    a descent did not score it)."""
     path = out.with_name(f"{out.name}_base.json")
-    if (res := finished(path)) is None or res.get("grid") != [list(o) for o in job.base_grid]:
-        best, scores = best_base_offset(job, job.base_grid, nominal(job.task.config))
-        res = dict(grid=[list(o) for o in job.base_grid], base_offset_mm=list(best),
-                   scores_mm2=[scores[(float(x), float(y))] for x, y in job.base_grid])
+    grid = [list(o) for o in job.base_grid]
+    if (res := finished(path)) is None or res.get("grid") != grid or \
+            res.get("search", "grid") != job.base_search:
+        best, scores = best_base_offset(job, job.base_grid, nominal(job.task.config),
+                                        job.base_search)
+        res = dict(grid=grid, search=job.base_search, base_offset_mm=list(best),
+                   scores_mm2=[scores.get((float(x), float(y))) for x, y in grid])
         path.parent.mkdir(parents=True, exist_ok=True)
         write_json(path, res)
     return tuple(res["base_offset_mm"])

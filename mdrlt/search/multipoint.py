@@ -165,7 +165,7 @@ def run_search(contour: Contour, variant: str, out_dir,
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
             per_stroke, prof.finalists, train, prof.selection_trials, prof.base_offsets(),
-            config, executor, workers, ray_address,
+            prof.base_search, config, executor, workers, ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
@@ -214,20 +214,21 @@ def _str(path) -> str | None:
 
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
-                     base_grid: tuple, config: Config, executor, workers, ray_address, what: str,
+                     base_grid: tuple, base_search: str, config: Config, executor, workers, ray_address, what: str,
                      quiet: bool):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
     only where it scores better on the nominal episode and (`selection_trials` > 0) on the
     mean of that many varied selection trials of `config`. With a `base_grid`, a finalist's
-    policy learns a residual pull around the best offset of the grid (`jobs.best_base_offset`),
+    policy learns a residual pull around the best offset of the grid (`jobs.best_base_offset`,
+    by `base_search`),
     and its task holds that offset wherever the policy is kept. Returns the updated per-stroke
     (job, result) lists and the number of policies trained."""
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
-                    base_grid=base_grid, out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
+                    base_grid=base_grid, base_search=base_search, out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
