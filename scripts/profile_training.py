@@ -16,7 +16,12 @@ this process: no IPC) with timers around the parts, each time counted once (excl
 - other: the rest of the wall time (SB3's rollout loop and buffer, callbacks, logging).
 `--no-cache` settles every reset by stepping (the settled-state cache off).
 
+`--profile residual` trains as that profile's finalists do (continuous target offsets,
+state-dependent exploration, keeping the best checkpoint: its nominal episode after every
+iteration is `keep_best_nominal`), without their base offset.
+
 Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache]
+       [--profile residual] [--segment 1]
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig
+from mdrlt.registry import PROFILES
 from mdrlt.sim import settled
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.train import TrainConfig
@@ -93,6 +99,8 @@ def instrument(timers: Timers):
     timers.wrap(TRPO, "save", "checkpoints", absorb=True)
     timers.wrap(TRPO, "_setup_model", "sb3_setup", absorb=True)
     timers.wrap(mdrlt.train, "make_vec_env", "setup", absorb=True)
+    timers.wrap(mdrlt.train._NominalScorer, "score", "keep_best_nominal", absorb=True)
+    timers.wrap(mdrlt.train._NominalScorer, "__init__", "setup", absorb=True)
 
 
 def main():
@@ -102,14 +110,21 @@ def main():
     ap.add_argument("--contour", default="A")
     ap.add_argument("--pinch", type=float, nargs=2, default=(50.0, 58.3), metavar=("X", "Y"))
     ap.add_argument("--no-cache", action="store_true", help="settle every reset by stepping")
+    ap.add_argument("--profile", choices=list(PROFILES),
+                    help="train as this search profile's finalists do (its action model and "
+                         "TrainConfig; --iterations and --batch still apply; no base offset)")
+    ap.add_argument("--segment", type=int, help="a segment task (MDRLT's per-stroke policies)")
     args = ap.parse_args()
     if args.no_cache:
         settled.CACHE = settled.StateCache(maxsize=0)
     timers = Timers()
     instrument(timers)
     contour = load_contour(args.contour)
-    task = TensionTaskConfig(pinch_mm=tuple(args.pinch), config=Config().nominal())
-    cfg = TrainConfig(iterations=args.iterations, batch=args.batch, n_envs=1)
+    prof = PROFILES[args.profile] if args.profile else None
+    task = TensionTaskConfig(pinch_mm=tuple(args.pinch), config=Config().nominal(),
+                             segment=args.segment, **(prof.action_model() if prof else {}))
+    sizes = dict(iterations=args.iterations, batch=args.batch, n_envs=1)
+    cfg = prof.train_config(**sizes) if prof else TrainConfig(**sizes)
     out = tempfile.mkdtemp()
     try:
         t = time.perf_counter()
@@ -121,12 +136,13 @@ def main():
     seconds["other"] = wall - sum(seconds.values())
     steps = args.iterations * args.batch
     print(json.dumps(dict(
-        contour=contour.name, iterations=args.iterations, batch=args.batch, env_steps=steps,
+        contour=contour.name, profile=args.profile, segment=args.segment,
+        iterations=args.iterations, batch=args.batch, env_steps=steps,
         settled_cache=not args.no_cache, wall_s=round(wall, 2),
         env_steps_per_s=round(steps / wall, 1), load_avg_1min=round(os.getloadavg()[0], 2),
         shares={k: round(v / wall, 4) for k, v in sorted(seconds.items(), key=lambda kv: -kv[1])},
         seconds={k: round(v, 3) for k, v in seconds.items()},
-        resets=timers.calls["resets"],
+        resets=timers.calls["resets"], physics_calls=timers.calls["physics"],
         last_mean_score_mm2=summary["last_mean_score_mm2"])))
 
 
