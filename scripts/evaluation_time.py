@@ -1,0 +1,98 @@
+"""Where a `mdrlt reproduce` evaluation's time went, from its folders' files; prints one JSON
+object per folder and one for all of them together.
+
+- `methods_wall_s`: the sum of the methods' own `wall_s` (a method resumed part-way counts only
+  what was left); `methods_cpu_s`: the same for `cpu_s`, where recorded (since 04a9a81);
+- `training_s`: the learned methods' finalists' training runs (their `progress.csv` seconds,
+  keep-best nominal episodes included);
+- `base_search_s`, `selection_s`: a finalist's offset search (from the end of the job before
+  it to its `train_base.json`) and its nominal and selection episodes after training (from
+  `nominal_scores.json` to its `result.json`), by the files' times; a gap over 1,000 s (the
+  run was stopped there) is left out, counted in `finalists_skipped`;
+- `other_s`: the rest (baselines, candidates ranked holding still, combinations, trials);
+- `base_search_descent_s`: `base_search_s` scaled, finalist by finalist, by the share of its
+  grid that `lattice_descent` scores (`scripts/base_search_replay.py`): what the descent would
+  have taken;
+- `mdrlt2_without_pins_s`: MDRLT-2's seconds on contours where it has no fixed pin (where the
+  reproduction now repeats MDRLT-1's result instead).
+
+Usage: python scripts/evaluation_time.py runs/anchors_residual_a runs/anchors_residual_b
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+from base_search_replay import replay
+from shapes import cli
+
+from mdrlt.experiments import finished_methods
+from mdrlt.registry import LEARNED
+from mdrlt.rundir import finished
+
+GAP_S = 1000.0  #: a phase this long between two files means the run was stopped there
+
+
+def finalists(search: Path) -> list[dict]:
+    """Each finalist's phases (s), in the order they ran."""
+    ranked = [p.stat().st_mtime for p in search.glob("candidates/*/result.json")]
+    if not ranked:
+        return []
+    out, prev = [], max(ranked)
+    for base in sorted(search.glob("candidates/*/train_base.json"), key=lambda p: p.stat().st_mtime):
+        train = base.parent / "train"
+        if not (train / "result.json").is_file() or not (train / "nominal_scores.json").is_file():
+            continue
+        t_base, t_nominal = base.stat().st_mtime, (train / "nominal_scores.json").stat().st_mtime
+        t_done = (train / "result.json").stat().st_mtime
+        with open(train / "progress.csv") as f:
+            training = sum(float(r["wall_s"]) for r in csv.DictReader(f))
+        r = replay(base)
+        out.append(dict(base=t_base - prev, selection=t_done - t_nominal, training=training,
+                        descent_share=r["scored"] / r["grid"] if r else 1.0))
+        prev = t_done
+    return out
+
+
+def breakdown(folders: list[Path]) -> dict:
+    wall = cpu = training = base = descent = selection = no_pins = 0.0
+    skipped = 0
+    for f in folders:
+        for name, res in finished_methods(f).items():
+            wall += sum(r.get("wall_s", 0.0) for r in res.values())
+            cpu += sum(r.get("cpu_s", 0.0) for r in res.values())
+            man = finished(f / "contours" / name / "search_mdrlt2" / "manifest.json")
+            if "mdrlt2" in res and (res["mdrlt2"].get("same_as") or
+                                    (man is not None and not man["fixed_pins"])):
+                no_pins += res["mdrlt2"].get("wall_s", 0.0)
+            for m in LEARNED:
+                for ph in finalists(f / "contours" / name / f"search_{m}"):
+                    training += ph["training"]
+                    if max(ph["base"], ph["selection"]) > GAP_S:
+                        skipped += 1
+                        continue
+                    base += ph["base"]
+                    descent += ph["base"] * ph["descent_share"]
+                    selection += ph["selection"]
+    r = lambda v: round(v, 1)  # noqa: E731
+    return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu), training_s=r(training),
+                base_search_s=r(base), selection_s=r(selection),
+                other_s=r(wall - training - base - selection), finalists_skipped=skipped,
+                base_search_descent_s=r(descent), mdrlt2_without_pins_s=r(no_pins))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", type=Path, nargs="+")
+    args = ap.parse_args()
+    out = {str(f): breakdown([f]) for f in args.folders}
+    if len(args.folders) > 1:
+        out["all"] = breakdown(args.folders)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    cli(main)
