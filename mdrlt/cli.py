@@ -354,8 +354,11 @@ def cmd_reproduce(args) -> int:
     for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
         print(f"wrote {out / f}")
     if args.video:
+        from mdrlt.experiments import method_path, search_path
+        from mdrlt.rundir import finished
         first, method = contours[0], summary["contours"][contours[0].name]["best"]
-        args.run = out / "contours" / first.name / f"search_{method}"
+        method = (finished(method_path(out, first.name, method)) or {}).get("same_as", method)
+        args.run = search_path(out, first.name, method)
         info = _render(first, method, out / f"{first.name}_{method}.mp4", None, args,
                        seed=args.seed)
         print(f"wrote {info['path']} (the best method on {first.name})")

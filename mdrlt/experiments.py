@@ -26,7 +26,7 @@ from mdrlt.contours import Contour, get_testbed, load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
-                            PROFILES, SearchProfile, method_cost)
+                            PROFILES, SearchProfile, method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import claim, contour_settings, finished, record, write_json
 
@@ -53,6 +53,11 @@ def resolve_contours(specs: list[str]) -> list[Contour]:
 def method_path(folder, contour: str, method: str) -> Path:
     """Where a reproduction folder keeps a method's result on a contour."""
     return Path(folder) / "contours" / contour / f"{method}.json"
+
+
+def search_path(folder, contour: str, method: str) -> Path:
+    """Where a reproduction folder keeps a learned method's search on a contour."""
+    return Path(folder) / "contours" / contour / f"search_{method}"
 
 
 def finished_methods(folder, methods=METHODS) -> dict[str, dict[str, dict]]:
@@ -86,7 +91,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
                            quiet=quiet)
     else:
         from mdrlt.search.multipoint import cut_with_run, run_search
-        search_dir = path.parent / f"search_{method}"
+        search_dir = search_path(out, contour.name, method)
         run_search(contour, method, search_dir, profile, seed, config, workers, executor,
                    ray_address, quiet)
         run = cut_with_run(contour, search_dir, method, trials, seed, config)
@@ -101,8 +106,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
 def _joint_pins(contour: Contour, profile, seed: int, config: Config) -> list:
     """MDRLT-2's fixed pins on `contour` (its setup phase; the order search is cached)."""
     from mdrlt.search.multipoint import plan_search
-    search = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
-    return plan_search(contour, "mdrlt2", search, seed, config)["fixed_pins"]
+    return plan_search(contour, "mdrlt2", search_profile(profile), seed, config)["fixed_pins"]
 
 
 def _cpu_s() -> float:
@@ -112,9 +116,7 @@ def _cpu_s() -> float:
 
 def profile_settings(profile: str) -> dict:
     """A profile's name and sizes, as run directories record them."""
-    if profile not in PROFILES:
-        raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
-    return dict(name=profile, search=record(PROFILES[profile]),
+    return dict(name=profile, search=record(search_profile(profile)),
                 baseline_candidates=BASELINE_CANDIDATES[profile])
 
 
@@ -166,10 +168,10 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
               overwrite: bool = False) -> dict:
     """Run everything (resuming) and write the tables and figures; returns the summary.
     A contour's folder holding other settings is refused before any work, unless
-    `overwrite` (then it starts over). With several local workers and several contours, each
-    worker runs whole contours, the longest first (every contour is seeded on its own, so the
-    results are those of one process); otherwise the contours run one by one, each search's
-    jobs spread over the workers (or Ray)."""
+    `overwrite` (then it starts over). With several local workers and at least as many
+    contours, each worker runs whole contours, the longest first (every contour is seeded on
+    its own, so the results are those of one process); otherwise the contours run one by one,
+    each search's jobs spread over the workers (or Ray)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")
@@ -181,8 +183,8 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
            for c in contours}, overwrite)
     jobs = [ContourJob(c, tuple(methods), out, trials, seed, PROFILES[profile],
                        BASELINE_CANDIDATES[profile], config) for c in contours]
-    pool = min(workers or default_workers(), len(jobs)) if executor == "local" else 1
-    if pool > 1:
+    pool = workers or default_workers()
+    if executor == "local" and 1 < pool <= len(jobs):
         first = sorted(jobs, key=_work, reverse=True)
         # in a worker: each method's line, but no progress bars
         done = dict(zip((j.contour.name for j in first), run_jobs(

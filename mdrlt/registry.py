@@ -8,6 +8,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import ClassVar
 
+from mdrlt.errors import MdrltError
+
 BASELINES = ("ntb", "sfp", "stp")
 LEARNED = ("sdrlt", "mdrlt1", "mdrlt2")  #: the search variants
 METHODS = BASELINES + LEARNED
@@ -34,6 +36,12 @@ BASE_SEARCHES = ("grid", "descent")
 #: policy and its untrained start): evaluation trials are 0, 1, ..., so the two never meet
 #: below 10,000 evaluation trials
 SELECTION_TRIAL0 = 10_000
+
+
+def check_base_search(name: str):
+    """ValueError unless `name` is one of `BASE_SEARCHES`."""
+    if name not in BASE_SEARCHES:
+        raise ValueError(f"unknown base search {name!r}; choose from {', '.join(BASE_SEARCHES)}")
 
 
 def ranking_score(score_mm2: float, unstable: bool) -> float:
@@ -96,9 +104,7 @@ class SearchProfile:
     LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_grid", "base_radius_mm", "base_search")
 
     def __post_init__(self):
-        if self.base_search not in BASE_SEARCHES:
-            raise ValueError(f"unknown base search {self.base_search!r}; choose from "
-                             f"{', '.join(BASE_SEARCHES)}")
+        check_base_search(self.base_search)
 
     def base_offsets(self) -> tuple[tuple[float, float], ...]:
         """The grid a finalist's base offset is searched on (mm), holding still first; ()
@@ -178,6 +184,16 @@ PROFILES = {
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
 DEFAULT_PROFILE = "residual"
+
+
+def search_profile(profile: str | SearchProfile) -> SearchProfile:
+    """A profile's sizes, from its name in `PROFILES` (or the sizes themselves); MdrltError for
+    an unknown name."""
+    if isinstance(profile, SearchProfile):
+        return profile
+    if profile not in PROFILES:
+        raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
+    return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=10, paper=30)
 
@@ -191,8 +207,7 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         cost["episodes"] += candidates
     elif method in LEARNED and profile:
         from mdrlt.contours import split_segments
-        prof = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
-        n = len(split_segments(contour))
+        prof, n = search_profile(profile), len(split_segments(contour))
         m = prof.candidates(method, n)
         policies = prof.policies_trained(method, n)
         scored = m * (1 if method == "sdrlt" else n)

@@ -24,7 +24,7 @@ from shapes import cli
 
 from mdrlt.errors import MdrltError
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import lattice_descent
+from mdrlt.search.jobs import grid_best, lattice_descent
 
 
 def replay(path: Path) -> dict | None:
@@ -35,7 +35,7 @@ def replay(path: Path) -> dict | None:
     grid = [tuple(map(float, o)) for o in res["grid"]]
     scores = dict(zip(grid, res["scores_mm2"]))
     seen = lattice_descent(grid, scores.__getitem__)
-    pick = min(seen, key=lambda o: (seen[o], grid.index(o)))
+    pick = grid_best(seen, grid)
     best, still = tuple(res["base_offset_mm"]), scores[(0.0, 0.0)]
     gain = still - scores[best]
     return dict(same=pick == best, scored=len(seen), grid=len(grid), still_best=gain <= 0,

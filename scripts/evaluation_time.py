@@ -7,9 +7,11 @@ object per folder and one for all of them together.
   keep-best nominal episodes included);
 - `base_search_s`, `selection_s`: a finalist's offset search (from the end of the job before
   it to its `train_base.json`) and its nominal and selection episodes after training (from
-  `nominal_scores.json` to its `result.json`), by the files' times; a gap over 1,000 s (the
-  run was stopped there) is left out, counted in `finalists_skipped`;
-- `other_s`: the rest (baselines, candidates ranked holding still, combinations, trials);
+  `nominal_scores.json` to its `result.json`), by the files' times, which is right for runs of
+  one worker (finalists one after another); a gap over 1,000 s (the run was stopped there)
+  or below 0 (finalists ran side by side) is left out, counted in `finalists_skipped`;
+- `other_s`: the rest (baselines, candidates ranked holding still, combinations, trials;
+  a method resumed part-way makes it too small: its training counts in full);
 - `base_search_descent_s`: `base_search_s` scaled, finalist by finalist, by the share of its
   grid that `lattice_descent` scores (`scripts/base_search_replay.py`): what the descent would
   have taken;
@@ -22,16 +24,16 @@ Usage: python scripts/evaluation_time.py runs/anchors_residual_a runs/anchors_re
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
 from base_search_replay import replay
 from shapes import cli
 
-from mdrlt.experiments import finished_methods
+from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LEARNED
 from mdrlt.rundir import finished
+from mdrlt.train import read_progress
 
 GAP_S = 1000.0  #: a phase this long between two files means the run was stopped there
 
@@ -48,8 +50,7 @@ def finalists(search: Path) -> list[dict]:
             continue
         t_base, t_nominal = base.stat().st_mtime, (train / "nominal_scores.json").stat().st_mtime
         t_done = (train / "result.json").stat().st_mtime
-        with open(train / "progress.csv") as f:
-            training = sum(float(r["wall_s"]) for r in csv.DictReader(f))
+        training = sum(float(r["wall_s"]) for r in read_progress(train))
         r = replay(base)
         out.append(dict(base=t_base - prev, selection=t_done - t_nominal, training=training,
                         descent_share=r["scored"] / r["grid"] if r else 1.0))
@@ -64,14 +65,14 @@ def breakdown(folders: list[Path]) -> dict:
         for name, res in finished_methods(f).items():
             wall += sum(r.get("wall_s", 0.0) for r in res.values())
             cpu += sum(r.get("cpu_s", 0.0) for r in res.values())
-            man = finished(f / "contours" / name / "search_mdrlt2" / "manifest.json")
+            man = finished(search_path(f, name, "mdrlt2") / "manifest.json")
             if "mdrlt2" in res and (res["mdrlt2"].get("same_as") or
                                     (man is not None and not man["fixed_pins"])):
                 no_pins += res["mdrlt2"].get("wall_s", 0.0)
             for m in LEARNED:
-                for ph in finalists(f / "contours" / name / f"search_{m}"):
+                for ph in finalists(search_path(f, name, m)):
                     training += ph["training"]
-                    if max(ph["base"], ph["selection"]) > GAP_S:
+                    if not 0 <= ph["base"] <= GAP_S or not 0 <= ph["selection"] <= GAP_S:
                         skipped += 1
                         continue
                     base += ph["base"]

@@ -19,7 +19,7 @@ import numpy as np
 from shapes import cli
 
 from mdrlt.errors import MdrltError
-from mdrlt.experiments import finished_methods
+from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LEARNED, METHODS
 from mdrlt.rundir import finished
 
@@ -29,7 +29,7 @@ def load(folders: list[Path]) -> dict:
     out = {}
     for f in folders:
         for name, res in finished_methods(f).items():
-            sel = finished(f / "contours" / name / "search_sdrlt" / "selection.json")
+            sel = finished(search_path(f, name, "sdrlt") / "selection.json")
             if len(res) == len(METHODS) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
                 out[name] = res

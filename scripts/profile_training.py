@@ -16,9 +16,11 @@ this process: no IPC) with timers around the parts, each time counted once (excl
 - other: the rest of the wall time (SB3's rollout loop and buffer, callbacks, logging).
 `--no-cache` settles every reset by stepping (the settled-state cache off).
 
-`--profile residual` trains as that profile's finalists do (continuous target offsets,
-state-dependent exploration, keeping the best checkpoint: its nominal episode after every
-iteration is `keep_best_nominal`), without their base offset.
+`--profile residual` trains with that profile's action model and `TrainConfig` (its iterations
+and batch unless given): continuous target offsets, state-dependent exploration, keeping the
+best checkpoint (its nominal episode after every iteration is `keep_best_nominal`); from
+scratch around holding still, without a finalist's base offset (and without the shared
+policy a `shared` finalist fine-tunes).
 
 Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache]
        [--profile residual] [--segment 1]
@@ -105,8 +107,8 @@ def instrument(timers: Timers):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--iterations", type=int, default=20)
-    ap.add_argument("--batch", type=int, default=500)
+    ap.add_argument("--iterations", type=int, help="default: the profile's, else 20")
+    ap.add_argument("--batch", type=int, help="default: the profile's, else 500")
     ap.add_argument("--contour", default="A")
     ap.add_argument("--pinch", type=float, nargs=2, default=(50.0, 58.3), metavar=("X", "Y"))
     ap.add_argument("--no-cache", action="store_true", help="settle every reset by stepping")
@@ -123,6 +125,8 @@ def main():
     prof = PROFILES[args.profile] if args.profile else None
     task = TensionTaskConfig(pinch_mm=tuple(args.pinch), config=Config().nominal(),
                              segment=args.segment, **(prof.action_model() if prof else {}))
+    args.iterations = args.iterations or (prof.iterations if prof else 20)
+    args.batch = args.batch or (prof.batch if prof else 500)
     sizes = dict(iterations=args.iterations, batch=args.batch, n_envs=1)
     cfg = prof.train_config(**sizes) if prof else TrainConfig(**sizes)
     out = tempfile.mkdtemp()

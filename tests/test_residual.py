@@ -104,6 +104,9 @@ def test_lattice_descent_walks_to_the_grids_best_with_fewer_scores():
     scores = lattice_descent(grid, bowl)
     assert min(scores, key=scores.get) == (4.0, -2.0)
     assert len(calls) == len(set(calls)) == len(scores) < len(grid)  # each scored once
+    even = replace(PROFILES["residual"], base_grid=4).base_offsets()  # holding still is off it
+    far = lattice_descent(even, lambda o: (o[0] - 4.0) ** 2 + (o[1] - 4.0) ** 2)
+    assert min(far, key=far.get) == (4.0, 4.0) and len(far) < len(even)
     flat = lattice_descent(grid, lambda o: 1.0)  # no neighbour is lower: it stays
     assert list(flat) == [(0.0, 0.0)] + [o for o in grid if max(map(abs, o)) == 2.0]
 

@@ -50,6 +50,18 @@ def _pool(workers: int) -> ProcessPoolExecutor:
     return _POOLS[workers]
 
 
+def _kill_pool(workers: int):
+    """Stop a pool's queued and running jobs now (each writes its results atomically, so only
+    the work in flight is lost), instead of waiting for them at exit."""
+    pool = _POOLS.pop(workers, None)
+    if pool is None:
+        return
+    procs = list((getattr(pool, "_processes", None) or {}).values())  # no public handle
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.terminate()
+
+
 @atexit.register
 def _close_pools():
     for pool in _POOLS.values():
@@ -84,9 +96,8 @@ def run_jobs(fn: Callable, jobs: Sequence, executor: str = "local", workers: int
                 for fut in as_completed(futures):
                     results[futures[fut]] = _collect(fut.result())
                     bar.update()
-            except BaseException:
-                for fut in futures:
-                    fut.cancel()
+            except BaseException:  # stopped, or a job failed: end the jobs in flight too
+                _kill_pool(workers)
                 raise
     finally:
         bar.close()

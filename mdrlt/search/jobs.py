@@ -15,7 +15,7 @@ from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.registry import BASE_SEARCHES, MOST_LIKELY_ACTION, SELECTION_TRIAL0, ranking_score
+from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0, check_base_search, ranking_score
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -101,28 +101,33 @@ class HoldBase:
 
 
 def lattice_descent(grid, score) -> dict:
-    """Steepest descent on a square grid of offsets from its first point: move to the best of
-    its (up to 8) neighbours while that scores lower, the first in grid order on ties;
+    """Steepest descent on a square grid of offsets from its first point (which may lie off
+    the grid, like holding still on an even grid): move to the best of its neighbours (within
+    one grid spacing, both ways) while that scores lower, the first in grid order on ties;
     returns {offset: score} of the points it scored."""
     grid = [(float(x), float(y)) for x, y in grid]
-    step = min(abs(a - b) for o in grid for p in grid for a, b in zip(o, p) if a != b)
-    scores = {}
-
-    def rank(o):
-        return scores[o], grid.index(o)
-
+    xs = sorted({o[0] for o in grid[1:]} | {o[1] for o in grid[1:]})
+    step = min((b - a for a, b in zip(xs, xs[1:])), default=0.0)
+    scores = {grid[0]: score(grid[0])}
     here = grid[0]
-    scores[here] = score(here)
     while True:
-        near = [o for o in grid if 0 < max(abs(o[0] - here[0]), abs(o[1] - here[1])) <=
-                step * (1 + 1e-9)]
+        near = [o for o in grid if o != here and
+                max(abs(o[0] - here[0]), abs(o[1] - here[1])) <= step * (1 + 1e-9)]
         for o in near:
             if o not in scores:
                 scores[o] = score(o)
-        best = min(near, key=rank)
+        if not near:
+            return scores
+        best = grid_best({o: scores[o] for o in near}, grid)
         if scores[best] >= scores[here]:
             return scores
         here = best
+
+
+def grid_best(scores: dict, grid) -> tuple[float, float]:
+    """The lowest-scoring offset of `scores`, the first in `grid`'s order on ties."""
+    order = [(float(x), float(y)) for x, y in grid]
+    return min(scores, key=lambda o: (scores[o], order.index(o)))
 
 
 def best_base_offset(job: CandidateJob, grid, config: Config, search: str = "grid") \
@@ -137,14 +142,10 @@ def best_base_offset(job: CandidateJob, grid, config: Config, search: str = "gri
                                       config, 0)
         return ranking_score(s, unstable)
 
+    check_base_search(search)
     grid = [(float(x), float(y)) for x, y in grid]
-    if search == "descent":
-        scores = lattice_descent(grid, held)
-    elif search == "grid":
-        scores = {o: held(o) for o in grid}
-    else:
-        raise ValueError(f"unknown base search {search!r}; choose from {BASE_SEARCHES}")
-    return min(scores, key=lambda o: (scores[o], grid.index(o))), scores
+    scores = lattice_descent(grid, held) if search == "descent" else {o: held(o) for o in grid}
+    return grid_best(scores, grid), scores
 
 
 def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:

@@ -40,7 +40,8 @@ from mdrlt.search.executors import run_jobs
 from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run, nominal, \
     run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
-from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score
+from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score, \
+    search_profile
 from mdrlt.rundir import record, write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
@@ -121,10 +122,8 @@ def run_search(contour: Contour, variant: str, out_dir,
                quiet: bool = False) -> dict:
     """Run (or resume) a search into `out_dir` with a profile (a name of `PROFILES`, or its
     sizes); returns the search summary (selection.json)."""
-    if not isinstance(profile, SearchProfile) and profile not in PROFILES:
-        raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
+    prof = search_profile(profile)
     config = config or Config()
-    prof = profile if isinstance(profile, SearchProfile) else PROFILES[profile]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest = plan_search(contour, variant, prof, seed, config, quiet)
