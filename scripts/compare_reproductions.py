@@ -82,9 +82,15 @@ def main():
     ap.add_argument("--old", type=Path, nargs="+", required=True)
     ap.add_argument("--new", type=Path, nargs="+", required=True)
     ap.add_argument("--markdown", action="store_true", help="only the table of mean scores")
+    ap.add_argument("--contours", nargs="+", metavar="NAME",
+                    help="compare only these contours (`wall_s` then sums the same set on "
+                         "both sides; `span_s` and the folder sums stay whole)")
     args = ap.parse_args()
     (old, old_span, old_t, old_w, old_c), (new, new_span, new_t, new_w, new_c) = \
         load(args.old), load(args.new)
+    if args.contours:
+        old, new = ({k: v for k, v in side.items() if k[0] in args.contours}
+                    for side in (old, new))
     if args.markdown:
         print(markdown(old, new))
         return
