@@ -321,11 +321,11 @@ def cmd_search(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from mdrlt.config import Config
-    from mdrlt.experiments import reproduce, resolve_contours, run_settings
+    from mdrlt.experiments import reproduce, reproduce_cost, resolve_contours, run_settings
     contours = resolve_contours(args.contours)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     cands = BASELINE_CANDIDATES[args.profile]
-    per_method = {m: sum((method_cost(c, m, args.trials, cands, args.profile)
+    per_method = {m: sum((reproduce_cost(c, m, args.trials, cands, args.profile)
                           for c in contours), Counter()) for m in methods}
     order = sum(_order_episodes(c, Config()) for c in contours)
     cost = sum(per_method.values(), Counter(episodes=order))

@@ -17,8 +17,8 @@ Mapping from the seed's (Berkeley) simulator, whose 25 x 25-point cloth spans 50
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
-from typing import Literal
+from dataclasses import dataclass, field, fields, replace
+from typing import ClassVar, Literal
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,12 @@ class CutConfig:
     reach_mm: float = 100.0
     capture_mm: float = 2.0  #: the blade catches material edges this close (plan view)
     max_gripper_displacement_mm: float = 10.0  #: tension moves beyond this are ignored
+    #: kinematic tools: seconds the sheet hangs unheld (fixed pins apart) while the gripper
+    #: travels to the next stroke's pinch point; 0: it lets go and grasps at once (arm tools
+    #: take their own travel time)
+    regrasp_s: float = 0.0
+
+    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("regrasp_s",)  #: not recorded at their default
 
 
 @dataclass(frozen=True)
@@ -106,7 +112,9 @@ class Config:
     variation: TrialVariation = field(default_factory=TrialVariation)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """The settings as run directories record them (`mdrlt.rundir.record`)."""
+        from mdrlt.rundir import record
+        return {f.name: record(getattr(self, f.name)) for f in fields(self)}
 
     def nominal(self) -> "Config":
         """The same settings without per-trial variation (selection, training)."""

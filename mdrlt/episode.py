@@ -178,7 +178,17 @@ class Episode:
             return
         nxt, cur = self.plan.pinch_for(self.stroke), self.plan.pinch_for(self.stroke - 1)
         if nxt != cur:
+            self._travel()
             self._grasp(nxt)
+
+    def _travel(self):
+        """Between two pinch points: the sheet hangs unheld (bar fixed pins) for the cut
+        config's `regrasp_s` while the gripper travels (kinematic tools; arms take their own)."""
+        dt = self.sim.model.opt.timestep
+        n = int(round(self.config.cut.regrasp_s / dt))
+        if n and self.grasp_point_mm is not None and not self.sim.arms:
+            self._grasp(None)
+            self.sim.step(n)
 
     def run(self, controller=None, until_stroke: int | None = None) -> "EpisodeResult | None":
         """Cut to the end (or up to stroke `until_stroke`, then return None);

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import time
+from collections import Counter
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from mdrlt.config import Config
-from mdrlt.contours import Contour, get_testbed, load_contour
+from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, split_segments
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
@@ -78,7 +79,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = method_path(out, contour.name, method)
     if (res := finished(path)) is not None:
         return res
-    if method == "mdrlt2" and not _joint_pins(contour, profile, seed, config):
+    if method == "mdrlt2" and not has_joint_areas(contour):
         # no joint area, no fixed pin: MDRLT-2 is MDRLT-1 (the same draw, policies and trials)
         twin = run_method(contour, "mdrlt1", out, trials, seed, profile, candidates, workers,
                           executor, ray_address, config, quiet)
@@ -103,10 +104,9 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     return res
 
 
-def _joint_pins(contour: Contour, profile, seed: int, config: Config) -> list:
-    """MDRLT-2's fixed pins on `contour` (its setup phase; the order search is cached)."""
-    from mdrlt.search.multipoint import plan_search
-    return plan_search(contour, "mdrlt2", search_profile(profile), seed, config)["fixed_pins"]
+def has_joint_areas(contour: Contour) -> bool:
+    """Whether MDRLT-2's setup phase pins anything on `contour` (one fixed pin per joint)."""
+    return len(joint_points(contour, split_segments(contour))) > 0
 
 
 def _cpu_s() -> float:
@@ -154,10 +154,19 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
     return out
 
 
+def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
+                   profile) -> Counter:
+    """`registry.method_cost` as a reproduction runs it: MDRLT-2 on a contour without joint
+    areas reuses MDRLT-1's results and costs nothing."""
+    if method == "mdrlt2" and not has_joint_areas(contour):
+        return Counter()
+    return method_cost(contour, method, trials, candidates, profile)
+
+
 def _work(job: ContourJob) -> float:
     """A contour's expected work, to start the longest first: its episodes plus its training
     steps at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
-    costs = [method_cost(job.contour, m, job.trials, job.candidates, job.search)
+    costs = [reproduce_cost(job.contour, m, job.trials, job.candidates, job.search)
              for m in job.methods]
     return sum(c["episodes"] + c["steps"] / 45 for c in costs)
 

@@ -10,7 +10,7 @@ import hashlib
 import json
 import os
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -73,8 +73,9 @@ def _order_cache(contour: Contour, config: Config, kind: str | None = None) -> P
     search's key also holds its kind and its code, so it is never taken for the exhaustive
     one. `kind` defaults to what `order_search_kind` picks."""
     kind = kind or order_search_kind(len(split_segments(contour)))
+    cfg = config.to_dict()
     parts = [np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
-             asdict(config.sheet), asdict(config.sim), asdict(config.cut), code_fingerprint()]
+             cfg["sheet"], cfg["sim"], cfg["cut"], code_fingerprint()]
     if kind != "exhaustive":
         parts += [kind, hashlib.sha256(Path(order_search.__file__).read_bytes()).hexdigest()]
     key = json.dumps(parts)

@@ -4,8 +4,10 @@ Per shape: SDRLT against SFP (where SDRLT's selected pinch point is SFP's, the l
 at SFP's point against holding it still; ratio of mean scores, and whether it is worse by
 more than SFP's trial spread). Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
 and how often it is best (ties count for each tied method), the learned methods' spreads,
-MDRLT-1 against SDRLT. Prints markdown; folders' contours are pooled (e.g. two halves of one
-evaluation run side by side).
+MDRLT-1 against SDRLT. Last, the gate trial by trial: how many of its selection trials each
+trained finalist won against its untrained start, for the policies kept and those refused.
+Prints markdown; folders' contours are pooled (e.g. two halves of one evaluation run side by
+side).
 
 Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b [--contours pts_3 pts_7]
 """
@@ -22,18 +24,59 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LEARNED, METHODS
 from mdrlt.rundir import finished
+from mdrlt.search.jobs import beats_start
 
 
 def load(folders: list[Path]) -> dict:
-    """{contour: {method: result}} for every contour with all six methods finished."""
+    """{contour: {method: result}} for every contour with all six methods finished; each
+    learned method's result gets its finalists' `gate` (`gate`)."""
     out = {}
     for f in folders:
         for name, res in finished_methods(f).items():
             sel = finished(search_path(f, name, "sdrlt") / "selection.json")
             if len(res) == len(METHODS) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
+                for m in LEARNED:
+                    res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
                 out[name] = res
     return out
+
+
+def gate(search_dir: Path) -> list[dict]:
+    """Each trained finalist of a search: whether the gate kept its policy and how many of
+    its selection trials it won (cut better than its untrained start on the same trial)."""
+    out = []
+    for d in sorted((search_dir / "candidates").glob("*/train")):
+        trained, start = finished(d / "result.json"), finished(d.parent / "result.json")
+        if trained is None or start is None or "selection_trials_mm2" not in trained:
+            continue  # not finished, or a run from before the selection trials were kept
+        pairs = zip(trained["selection_trials_mm2"], trained["untrained_selection_trials_mm2"])
+        out.append(dict(candidate=d.parent.name, kept=beats_start(trained, start),
+                        won=sum(a < b for a, b in pairs),
+                        trials=len(trained["selection_trials_mm2"])))
+    return out
+
+
+def gate_lines(results: dict) -> list[str]:
+    """Selection trials won by the kept and the refused finalists, per method."""
+    lines = ["| method | finalists | kept | trials won by the kept | by the refused |",
+             "| --- | --- | --- | --- | --- |"]
+    for m in LEARNED:
+        seen = {}  # a pinless MDRLT-2 repeats MDRLT-1's search: count each search once
+        for name, r in results.items():
+            seen[(name, r[m].get("same_as", m))] = r[m]["gate"]
+        fins = [g for gs in seen.values() for g in gs]
+        won = {k: sorted(g["won"] for g in fins if g["kept"] == k) for k in (True, False)}
+        n = {g["trials"] for g in fins}
+        lines.append(f"| {m} | {len(fins)} | {len(won[True])} | {_counts(won[True])} | "
+                     f"{_counts(won[False])} |" + ("" if len(n) <= 1 else " (mixed trials)"))
+    n = sorted({g["trials"] for r in results.values() for m in LEARNED for g in r[m]["gate"]})
+    return lines + ["", f"Won: of {'/'.join(map(str, n)) or 'no'} selection trials per finalist, "
+                    "as many finalists (count × wins)."]
+
+
+def _counts(wins: list[int]) -> str:
+    return ", ".join(f"{wins.count(w)} × {w}" for w in sorted(set(wins), reverse=True)) or "–"
 
 
 def per_shape(results: dict) -> tuple[list[str], dict]:
@@ -106,7 +149,7 @@ def main():
                          ", ".join(map(str, args.folders)))
     shape_lines, _ = per_shape(results)
     print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] + shape_lines
-                    + [""] + targets(results)))
+                    + [""] + targets(results) + [""] + gate_lines(results)))
 
 
 if __name__ == "__main__":

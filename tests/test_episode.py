@@ -90,3 +90,30 @@ def test_sfp_beats_ntb_on_most_of_the_testbed():
         _, scored = select_pinch(c, plan, hold_still, NOMINAL, 6, seed=0, sim=sim)
         wins += min(s for _, s in scored) < ntb
     assert wins >= 10
+
+
+def test_a_slow_regrasp_leaves_the_sheet_unheld_between_pinch_points():
+    """`regrasp_s`: between two pinch points the gripper lets go for that long (the sheet
+    sags, time passes); a plan that keeps one pinch point never regrasps; 0 is not recorded."""
+    c = load_contour("A")
+    n = len(split_segments(c))
+    slow = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.5))
+    two = CutPlan(tuple(range(n)), False, (), ((30.0, 50.0), (70.0, 50.0)))
+    held = []
+
+    def watch(ep):  # the gripper's hold at the first point of every stroke
+        if ep.index == 0:
+            held.append((ep.stroke, ep.grasp_point_mm is not None, ep.sim.data.time))
+
+    at_once, slowly = (Episode(c, two, cfg, seed=1, trial=2) for cfg in (SMALL, slow))
+    a = at_once.run(watch).summary()
+    t_fast = [t for s, _, t in held if s == 1]
+    held.clear()
+    b = slowly.run(watch).summary()
+    t_slow = [t for s, h, t in held if s == 1 and h]
+    assert t_slow[0] - t_fast[0] == pytest.approx(0.5)  # it waited, then grasped again
+    assert a != b  # the sheet hung free meanwhile
+    one = two.with_pinch((30.0, 50.0))
+    assert Episode(c, one, SMALL, seed=1, trial=2).run().summary() == \
+        Episode(c, one, slow, seed=1, trial=2).run().summary()
+    assert "regrasp_s" not in SMALL.to_dict()["cut"] and slow.to_dict()["cut"]["regrasp_s"] == 0.5

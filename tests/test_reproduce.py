@@ -139,4 +139,8 @@ def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path
     multipoint.run_search(arc, "mdrlt2", own, "tiny", seed=0, config=SMALL, workers=1, quiet=True)
     run = multipoint.cut_with_run(arc, own, "mdrlt2", 2, 0, SMALL)
     assert run.to_json()["trials"] == one["trials"]
-    assert experiments._joint_pins(load_contour("H"), "tiny", 0, SMALL)  # H has a joint
+    assert not experiments.has_joint_areas(arc) and experiments.has_joint_areas(load_contour("H"))
+    assert run.to_json()["fixed_pins"] == []  # its own setup phase pinned nothing either
+    # nothing to run: the work estimate (and `--dry-run`) counts MDRLT-2 here as free
+    assert not experiments.reproduce_cost(arc, "mdrlt2", 2, 2, "tiny")
+    assert experiments.reproduce_cost(arc, "mdrlt1", 2, 2, "tiny")["policies"] > 0

@@ -1,0 +1,132 @@
+"""How much of MDRLT's gain needs a regrasp that takes no time? The finished MDRLT-1 and MDRLT-2
+selections of `mdrlt reproduce` folders cut again on the same 10 trials, the sheet left unheld
+for `regrasp_s` seconds each time the gripper moves to the next pinch point (`CutConfig.
+regrasp_s`; fixed pins keep holding). The policies are those trained with an instant regrasp:
+this measures what the selected plans lose, not what a search trained for it would choose.
+
+SDRLT and the baselines keep one pinch point, so they never regrasp: their recorded trials are
+the comparison. Prints markdown (gain over NTB per method and value, MDRLT-1 - SDRLT, shapes);
+rows are kept in `--out` (JSON lines) and a rerun resumes.
+
+Usage: python scripts/regrasp_check.py runs/testbed_residual_a runs/testbed_residual_b \
+    --regrasp 0.4 1.0 --out runs/regrasp/testbed.jsonl
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from shapes import JsonLines, cli
+
+from mdrlt.config import Config
+from mdrlt.contours import Contour
+from mdrlt.errors import MdrltError
+from mdrlt.experiments import finished_methods, search_path
+from mdrlt.registry import LABELS, METHODS
+from mdrlt.search.executors import run_jobs
+
+REGRASPED = ("mdrlt1", "mdrlt2")  #: the methods whose pinch point changes between strokes
+
+
+def load(folders: list[Path]) -> dict:
+    """{contour: (folder, settings, {method: result})} for contours with all six methods."""
+    out = {}
+    for f in folders:
+        for name, res in finished_methods(f).items():
+            if len(res) == len(METHODS):
+                settings = json.loads((f / "contours" / name / "settings.json").read_text())
+                out[name] = (f, settings, res)
+    if not out:
+        raise MdrltError("no contour with all six methods finished in " + ", ".join(map(str, folders)))
+    return out
+
+
+def cut_again(job: tuple) -> dict:
+    """One method's selection on one contour, cut on the folder's trials with `regrasp_s`."""
+    from mdrlt.search.multipoint import cut_with_run
+    folder, settings, method, regrasp_s = job
+    config = Config()
+    if settings["config"] != json.loads(json.dumps(config.to_dict())):
+        raise MdrltError(f"{folder}/{settings['contour']}: made with another Config than the "
+                         "default; this check cuts with the default's")
+    contour = Contour(settings["contour"], np.array(settings["contour_points"]),
+                      settings["closed"])
+    cfg = replace(config, cut=replace(config.cut, regrasp_s=regrasp_s))
+    run = cut_with_run(contour, search_path(folder, contour.name, method), method,
+                       settings["trials"], settings["seed"], cfg).to_json()
+    return dict(shape=f"{contour.name}:{method}", contour=contour.name, method=method,
+                mean_symmetric_difference_mm2=run["mean_symmetric_difference_mm2"],
+                std_symmetric_difference_mm2=run["std_symmetric_difference_mm2"])
+
+
+def measure(results: dict, values: list[float], out: Path | None, workers: int) -> dict:
+    """{regrasp_s: {(contour, method): row}}, resuming from `out`."""
+    stores = {v: JsonLines(out, dict(regrasp_s=v)) for v in values}
+    todo = [(v, (f, s, m, v)) for v in values for name, (f, s, res) in results.items()
+            for m in REGRASPED if res[m].get("same_as") is None
+            and f"{name}:{m}" not in stores[v].done]
+    for (v, _), row in zip(todo, run_jobs(cut_again, [j for _, j in todo], workers=workers,
+                                          desc="regrasp: cuts")):
+        stores[v].add(row)
+    return {v: {(r["contour"], r["method"]): r for r in st.done.values()} for v, st in
+            stores.items()}
+
+
+def gain(ntb: float, score: float) -> float:
+    return (ntb - score) / ntb
+
+
+def report(results: dict, rows: dict) -> list[str]:
+    def score(name, m, v):
+        res = results[name][2]
+        if v == 0 or m not in REGRASPED:
+            return res[m]["mean_symmetric_difference_mm2"]
+        return rows[v][(name, res[m].get("same_as", m))]["mean_symmetric_difference_mm2"]
+
+    values = [0.0, *rows]
+    names = list(results)
+    lines = ["| regrasp (s) | " + " | ".join(LABELS[m] for m in ("sfp", "sdrlt", *REGRASPED))
+             + " | MDRLT-1 − SDRLT | MDRLT-2 best on |", "| --- " * 7 + "|"]
+    for v in values:
+        g = {m: np.mean([gain(results[n][2]["ntb"]["mean_symmetric_difference_mm2"],
+                              score(n, m, v)) for n in names])
+             for m in ("sfp", "sdrlt", *REGRASPED)}
+        best = sum(score(n, "mdrlt2", v) <= min(score(n, m, v) for m in METHODS) for n in names)
+        lines.append(f"| {v:g}{' (recorded)' if v == 0 else ''} | " +
+                     " | ".join(f"{g[m]:+.3f}" for m in g) +
+                     f" | {g['mdrlt1'] - g['sdrlt']:+.3f} | {best} of {len(names)} |")
+    lines += ["", "| shape | closed | SDRLT mm² | " + " | ".join(
+        f"{LABELS[m]} at {v:g} s" for m in REGRASPED for v in values) + " |",
+        "| --- " * (3 + 2 * len(values)) + "|"]
+    for n in names:
+        lines.append(f"| {n} | {'yes' if results[n][1]['closed'] else 'no'} | "
+                     f"{score(n, 'sdrlt', 0):.1f} | " +
+                     " | ".join(f"{score(n, m, v):.1f}" for m in REGRASPED for v in values) + " |")
+    return lines
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", type=Path, nargs="+")
+    ap.add_argument("--regrasp", type=float, nargs="+", default=[0.4, 1.0], metavar="S",
+                    help="seconds unheld per regrasp (default 0.4, our arm model's, and 1.0)")
+    ap.add_argument("--contours", nargs="+", metavar="NAME", help="only these contours")
+    ap.add_argument("--out", type=Path, help="JSON lines to keep the rows in (resumes)")
+    ap.add_argument("--workers", type=int, default=None, help="processes (default: the cores)")
+    args = ap.parse_args()
+    if any(v <= 0 for v in args.regrasp):
+        raise MdrltError("--regrasp: seconds > 0 (0 is the recorded run)")
+    results = load(args.folders)
+    if args.contours:
+        results = {k: v for k, v in results.items() if k in args.contours}
+    rows = measure(results, args.regrasp, args.out, args.workers)
+    print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] +
+                    report(results, rows)))
+
+
+if __name__ == "__main__":
+    cli(main)
