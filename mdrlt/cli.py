@@ -177,9 +177,11 @@ def _show_text(info: dict) -> str:
 
 
 def _config(args):
+    """The default Config with the command's --tools and --regrasp-s."""
     from mdrlt.config import Config
     cfg = Config()
-    return replace(cfg, sim=replace(cfg.sim, tools=getattr(args, "tools", "kinematic")))
+    return replace(cfg, sim=replace(cfg.sim, tools=getattr(args, "tools", "kinematic")),
+                   cut=replace(cfg.cut, regrasp_s=getattr(args, "regrasp_s", 0.0)))
 
 
 def _needs_run(args):
@@ -295,21 +297,21 @@ def cmd_train(args) -> int:
 
 
 def cmd_search(args) -> int:
-    from mdrlt.config import Config
     from mdrlt.experiments import profile_settings
     from mdrlt.rundir import claim, contour_settings
     from mdrlt.search.multipoint import run_search
     c = _load(args.contour)
     out = check_out_dir(args.out)
+    config = _config(args)
     claim({out: contour_settings(c, variant=args.variant, seed=args.seed,
                                  profile=profile_settings(args.profile),
-                                 config=Config().to_dict())}, args.overwrite)
+                                 config=config.to_dict())}, args.overwrite)
     cost = method_cost(c, args.variant, 0, 0, args.profile)
-    cost["episodes"] += _order_episodes(c, Config())
+    cost["episodes"] += _order_episodes(c, config)
     _say_cost(args, f"{c.name} {args.variant} search ({args.profile})", cost)
     sel = run_search(c, args.variant, args.out, profile=args.profile, seed=args.seed,
-                     workers=args.workers, executor=args.executor, ray_address=args.ray_address,
-                     quiet=args.json)
+                     config=config, workers=args.workers, executor=args.executor,
+                     ray_address=args.ray_address, quiet=args.json)
     print(json.dumps(sel) if args.json else
           f"pinch points {', '.join(map(_xy, sel['pinch_points']))}, fixed pins "
           f"{', '.join(map(_xy, sel['fixed_pins'])) or 'none'}: "
@@ -320,14 +322,14 @@ def cmd_search(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from mdrlt.config import Config
     from mdrlt.experiments import reproduce, reproduce_cost, resolve_contours, run_settings
     contours = resolve_contours(args.contours)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     cands = BASELINE_CANDIDATES[args.profile]
     per_method = {m: sum((reproduce_cost(c, m, args.trials, cands, args.profile)
                           for c in contours), Counter()) for m in methods}
-    order = sum(_order_episodes(c, Config()) for c in contours)
+    config = _config(args)
+    order = sum(_order_episodes(c, config) for c in contours)
     cost = sum(per_method.values(), Counter(episodes=order))
     if args.dry_run:  # upper bounds, nothing run or written
         print(json.dumps(dict(contours=len(contours), profile=args.profile, trials=args.trials,
@@ -338,9 +340,9 @@ def cmd_reproduce(args) -> int:
         return 0
     out = check_out_dir(args.out)
     check_reproduction(out, run_settings(contours[0], args.trials, args.seed, args.profile,
-                                         Config()), args.overwrite)
+                                         config), args.overwrite)
     _say_cost(args, f"reproduce: {len(contours)} contours x {len(methods)} methods", cost)
-    summary = reproduce(contours, out, methods=methods, trials=args.trials,
+    summary = reproduce(contours, out, methods=methods, trials=args.trials, config=config,
                         seed=args.seed, profile=args.profile, workers=args.workers,
                         executor=args.executor, ray_address=args.ray_address, quiet=args.json,
                         overwrite=args.overwrite)
@@ -416,6 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
     cut.add_argument("--tools", default=SimConfig.tools, choices=tools,
                      help="kinematic: mocap tools (fast, default); arm: dVRK-like PSMs drive "
                           "the scissor and the gripper")
+    _regrasp(cut)
     cut.add_argument("--trials", type=int, default=10,
                      help=f"varied trials (default 10, at most {MAX_TRIALS})")
     cut.add_argument("--seed", type=int, default=0)
@@ -490,12 +493,14 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--out", required=True, type=_path, help="run directory (rerun to resume)")
     _overwrite(se)
     se.add_argument("--json", action="store_true")
+    _regrasp(se)
     se.set_defaults(func=cmd_search)
 
     rp = sub.add_parser("reproduce", help="the seed's evaluation: Table 1, Fig. 8, Fig. 9")
     rp.add_argument("--contours", nargs="+", default=["testbed"], type=_path,
                     help="`testbed`, a folder of .json/.npz files, or names/files")
     rp.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    _regrasp(rp)
     rp.add_argument("--trials", type=int, default=10)
     rp.add_argument("--seed", type=int, default=0)
     rp.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES))
@@ -514,6 +519,21 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
     rp.set_defaults(func=cmd_reproduce)
     return p
+
+
+def _regrasp(p):
+    from mdrlt.config import CutConfig
+    p.add_argument("--regrasp-s", type=_seconds, default=CutConfig.regrasp_s, metavar="S",
+                   help="seconds the sheet hangs unheld (fixed pins apart) while the gripper "
+                        "moves to the next stroke's pinch point, kinematic tools (default "
+                        f"{CutConfig.regrasp_s:g}: at once; our arm model takes about 0.4)")
+
+
+def _seconds(text: str) -> float:
+    v = float(text)
+    if not 0.0 <= v <= 60.0:
+        raise argparse.ArgumentTypeError(f"{text}: seconds from 0 to 60")
+    return v
 
 
 def _stdout_errors(e: UnicodeEncodeError):

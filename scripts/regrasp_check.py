@@ -46,9 +46,10 @@ def load(folders: list[Path]) -> dict:
 
 
 def cut_again(job: tuple) -> dict:
-    """One method's selection on one contour, cut on the folder's trials with `regrasp_s`."""
+    """One method's selection on one contour, cut on the folder's trials with `regrasp_s`;
+    the row is added to the JSON lines at `out` (if any) as soon as it is done."""
     from mdrlt.search.multipoint import cut_with_run
-    folder, settings, method, regrasp_s = job
+    folder, settings, method, regrasp_s, out = job
     config = Config()
     if settings["config"] != json.loads(json.dumps(config.to_dict())):
         raise MdrltError(f"{folder}/{settings['contour']}: made with another Config than the "
@@ -58,22 +59,24 @@ def cut_again(job: tuple) -> dict:
     cfg = replace(config, cut=replace(config.cut, regrasp_s=regrasp_s))
     run = cut_with_run(contour, search_path(folder, contour.name, method), method,
                        settings["trials"], settings["seed"], cfg).to_json()
-    return dict(shape=f"{contour.name}:{method}", contour=contour.name, method=method,
-                mean_symmetric_difference_mm2=run["mean_symmetric_difference_mm2"],
-                std_symmetric_difference_mm2=run["std_symmetric_difference_mm2"])
+    row = dict(shape=f"{contour.name}:{method}", contour=contour.name, method=method,
+               mean_symmetric_difference_mm2=run["mean_symmetric_difference_mm2"],
+               std_symmetric_difference_mm2=run["std_symmetric_difference_mm2"])
+    JsonLines(out, dict(regrasp_s=regrasp_s)).add(row)
+    return row
 
 
 def measure(results: dict, values: list[float], out: Path | None, workers: int) -> dict:
     """{regrasp_s: {(contour, method): row}}, resuming from `out`."""
     stores = {v: JsonLines(out, dict(regrasp_s=v)) for v in values}
-    todo = [(v, (f, s, m, v)) for v in values for name, (f, s, res) in results.items()
+    todo = [(f, s, m, v, out) for v in values for name, (f, s, res) in results.items()
             for m in REGRASPED if res[m].get("same_as") is None
             and f"{name}:{m}" not in stores[v].done]
-    for (v, _), row in zip(todo, run_jobs(cut_again, [j for _, j in todo], workers=workers,
-                                          desc="regrasp: cuts")):
-        stores[v].add(row)
-    return {v: {(r["contour"], r["method"]): r for r in st.done.values()} for v, st in
-            stores.items()}
+    rows = {v: dict(st.done) for v, st in stores.items()}
+    for job, row in zip(todo, run_jobs(cut_again, todo, workers=workers, desc="regrasp: cuts")):
+        rows[job[3]][row["shape"]] = row
+    return {v: {(r["contour"], r["method"]): r for r in done.values()} for v, done in
+            rows.items()}
 
 
 def gain(ntb: float, score: float) -> float:

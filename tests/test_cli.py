@@ -96,3 +96,24 @@ def test_render_and_cut_video_write_mp4_and_png(tmp_path, monkeypatch, capsys):
     assert main(["cut", "H", "--trials", "1", "--video", str(tmp_path / "c.mp4"), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["video"]["frames"] == info["frames"]
     assert main(["render", "H", "--method", "sdrlt", "--out", str(mp4)]) == 2
+
+
+def test_regrasp_seconds_are_checked_and_a_setting_of_the_run(tmp_path, capsys):
+    """--regrasp-s reaches the Config; a reproduction made without it is not resumed with it."""
+    from mdrlt.cli import _config, build_parser
+    from mdrlt.config import Config
+    from mdrlt.experiments import run_settings
+    from mdrlt.rundir import claim
+    with pytest.raises(SystemExit) as e:
+        main(["cut", "A", "--regrasp-s", "-1"])
+    assert e.value.code == 2 and "--regrasp-s" in capsys.readouterr().err
+    args = build_parser().parse_args(["reproduce", "--regrasp-s", "0.4", "--out", "x"])
+    assert _config(args).cut.regrasp_s == 0.4
+    out = tmp_path / "repro"
+    from mdrlt.contours import load_contour
+    claim({out / "contours" / "A": run_settings(load_contour("A"), 1, 0, "quick", Config())},
+          False)
+    code = main(["reproduce", "--contours", "A", "--methods", "ntb", "--trials", "1",
+                 "--profile", "quick", "--regrasp-s", "0.4", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "regrasp_s" in err, err

@@ -31,12 +31,14 @@ def run(tmp_path):
 def test_only_searches_of_their_own_are_cut_again_and_rows_resume(run, monkeypatch, tmp_path):
     cut = []
 
-    def fake(job):
-        folder, settings, method, v = job
+    def fake(job):  # as `cut_again` does, without the physics
+        folder, settings, method, v, out = job
         cut.append((settings["contour"], method, v))
-        return dict(shape=f"{settings['contour']}:{method}", contour=settings["contour"],
-                    method=method, mean_symmetric_difference_mm2=90.0 if method == "mdrlt2"
-                    else 44.0, std_symmetric_difference_mm2=2.0)
+        row = dict(shape=f"{settings['contour']}:{method}", contour=settings["contour"],
+                   method=method, mean_symmetric_difference_mm2=90.0 if method == "mdrlt2"
+                   else 44.0, std_symmetric_difference_mm2=2.0)
+        rc.JsonLines(out, dict(regrasp_s=v)).add(row)
+        return row
 
     monkeypatch.setattr(rc, "run_jobs", lambda fn, jobs, **kw: [fake(j) for j in jobs])
     results = rc.load([run])
