@@ -83,40 +83,72 @@ def gain(ntb: float, score: float) -> float:
     return (ntb - score) / ntb
 
 
-def report(results: dict, rows: dict) -> list[str]:
-    def score(name, m, v):
-        res = results[name][2]
-        if v == 0 or m not in REGRASPED:
-            return res[m]["mean_symmetric_difference_mm2"]
-        return rows[v][(name, res[m].get("same_as", m))]["mean_symmetric_difference_mm2"]
+def variants(results: dict, rows: dict, searched: dict | None = None) -> dict:
+    """{label: {(contour, method): mean mm²}} of MDRLT-1 and MDRLT-2: as recorded, cut again
+    with each regrasp time (a pinless MDRLT-2 is its MDRLT-1), and searched with one."""
+    out = {"0 (recorded)": {(n, m): r[2][m]["mean_symmetric_difference_mm2"]
+                            for n, r in results.items() for m in REGRASPED}}
+    for v, got in rows.items():
+        out[f"{v:g} cut again"] = {
+            (n, m): got[(n, r[2][m].get("same_as", m))]["mean_symmetric_difference_mm2"]
+            for n, r in results.items() for m in REGRASPED}
+    if searched:
+        v, res = searched["regrasp_s"], searched["results"]
+        out[f"{v:g} searched"] = {(n, m): res[n][m]["mean_symmetric_difference_mm2"]
+                                  for n in results for m in REGRASPED}
+    return out
 
-    values = [0.0, *rows]
+
+def report(results: dict, columns: dict) -> list[str]:
+    """Gains over NTB per method and variant, then MDRLT's scores shape by shape."""
+    def score(name, m, label):
+        if m in REGRASPED:
+            return columns[label][(name, m)]
+        return results[name][2][m]["mean_symmetric_difference_mm2"]
+
     names = list(results)
     lines = ["| regrasp (s) | " + " | ".join(LABELS[m] for m in ("sfp", "sdrlt", *REGRASPED))
              + " | MDRLT-1 − SDRLT | MDRLT-2 best on |", "| --- " * 7 + "|"]
-    for v in values:
+    for label in columns:
         g = {m: np.mean([gain(results[n][2]["ntb"]["mean_symmetric_difference_mm2"],
-                              score(n, m, v)) for n in names])
+                              score(n, m, label)) for n in names])
              for m in ("sfp", "sdrlt", *REGRASPED)}
-        best = sum(score(n, "mdrlt2", v) <= min(score(n, m, v) for m in METHODS) for n in names)
-        lines.append(f"| {v:g}{' (recorded)' if v == 0 else ''} | " +
-                     " | ".join(f"{g[m]:+.3f}" for m in g) +
+        best = sum(score(n, "mdrlt2", label) <= min(score(n, m, label) for m in METHODS)
+                   for n in names)
+        lines.append(f"| {label} | " + " | ".join(f"{g[m]:+.3f}" for m in g) +
                      f" | {g['mdrlt1'] - g['sdrlt']:+.3f} | {best} of {len(names)} |")
     lines += ["", "| shape | closed | SDRLT mm² | " + " | ".join(
-        f"{LABELS[m]} at {v:g} s" for m in REGRASPED for v in values) + " |",
-        "| --- " * (3 + 2 * len(values)) + "|"]
+        f"{LABELS[m]}, {label}" for m in REGRASPED for label in columns) + " |",
+        "| --- " * (3 + 2 * len(columns)) + "|"]
     for n in names:
         lines.append(f"| {n} | {'yes' if results[n][1]['closed'] else 'no'} | "
-                     f"{score(n, 'sdrlt', 0):.1f} | " +
-                     " | ".join(f"{score(n, m, v):.1f}" for m in REGRASPED for v in values) + " |")
+                     f"{score(n, 'sdrlt', None):.1f} | " + " | ".join(
+                         f"{score(n, m, label):.1f}" for m in REGRASPED for label in columns)
+                     + " |")
     return lines
+
+
+def load_searched(folder: Path) -> dict:
+    """A `mdrlt reproduce --methods mdrlt1 mdrlt2 --regrasp-s S` folder: its regrasp time and
+    {contour: {method: result}} of the contours it finished."""
+    res = {n: r for n, r in finished_methods(folder, ("ntb", *REGRASPED)).items()
+           if len(r) == 1 + len(REGRASPED)}
+    if not res:
+        raise MdrltError(f"{folder}: no contour with NTB, MDRLT-1 and MDRLT-2 finished")
+    name = next(iter(res))
+    cfg = json.loads((folder / "contours" / name / "settings.json").read_text())["config"]
+    return dict(regrasp_s=cfg["cut"].get("regrasp_s", 0.0), results=res)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", type=Path, nargs="+")
-    ap.add_argument("--regrasp", type=float, nargs="+", default=[0.4, 1.0], metavar="S",
-                    help="seconds unheld per regrasp (default 0.4, our arm model's, and 1.0)")
+    ap.add_argument("--regrasp", type=float, nargs="+", default=[0.4], metavar="S",
+                    help="seconds unheld per regrasp (default 0.4, our arm model's)")
+    ap.add_argument("--searched", type=Path, metavar="FOLDER",
+                    help="also MDRLT-1 and MDRLT-2 searched and trained with a regrasp time "
+                         "(`mdrlt reproduce --methods mdrlt1 mdrlt2 --regrasp-s S`); only the "
+                         "contours it finished are reported")
     ap.add_argument("--contours", nargs="+", metavar="NAME", help="only these contours")
     ap.add_argument("--out", type=Path, help="JSON lines to keep the rows in (resumes)")
     ap.add_argument("--workers", type=int, default=None, help="processes (default: the cores)")
@@ -126,9 +158,15 @@ def main():
     results = load(args.folders)
     if args.contours:
         results = {k: v for k, v in results.items() if k in args.contours}
+    searched = load_searched(args.searched) if args.searched else None
+    if searched:
+        results = {k: v for k, v in results.items() if k in searched["results"]}
+        same = sum(searched["results"][k]["ntb"]["trials"] == v[2]["ntb"]["trials"]
+                   for k, v in results.items())
+        print(f"{args.searched}: NTB's trials as recorded on {same} of {len(results)} contours")
     rows = measure(results, args.regrasp, args.out, args.workers)
     print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] +
-                    report(results, rows)))
+                    report(results, variants(results, rows, searched))))
 
 
 if __name__ == "__main__":

@@ -46,13 +46,13 @@ def test_only_searches_of_their_own_are_cut_again_and_rows_resume(run, monkeypat
     assert sorted(cut) == [("arc", "mdrlt1", 0.5), ("loop", "mdrlt1", 0.5), ("loop", "mdrlt2", 0.5)]
     cut.clear()
     assert rc.measure(results, [0.5], tmp_path / "rows.jsonl", workers=1) == rows and not cut
-    lines = rc.report(results, rows)
+    lines = rc.report(results, rc.variants(results, rows))
     table = {line.split(" | ")[0].lstrip("| "): line for line in lines if line.startswith("| ")}
     # recorded: MDRLT-1 (.6 + .6) / 2, SDRLT (.5 + .5) / 2, MDRLT-2 (.7 + .6) / 2, best on both
     assert table["0 (recorded)"] == "| 0 (recorded) | +0.450 | +0.500 | +0.600 | +0.650 | " \
         "+0.100 | 2 of 2 |"
     # at 0.5 s: MDRLT-1 44 on both (.56, .78), MDRLT-2 90 on loop and MDRLT-1's 44 on arc
-    assert table["0.5"] == "| 0.5 | +0.450 | +0.500 | +0.670 | +0.440 | +0.170 | 1 of 2 |"
+    assert table["0.5 cut again"] == "| 0.5 cut again | +0.450 | +0.500 | +0.670 | +0.440 | +0.170 | 1 of 2 |"
     assert table["loop"] == "| loop | yes | 50.0 | 40.0 | 44.0 | 30.0 | 90.0 |"
 
 
@@ -61,3 +61,23 @@ def test_zero_seconds_is_refused(run, monkeypatch, capsys):
     with pytest.raises(SystemExit) as e:
         rc.cli(rc.main)
     assert e.value.code == 2 and "--regrasp" in capsys.readouterr().err
+
+
+def test_a_searched_folder_adds_its_column(run, tmp_path):
+    searched = tmp_path / "searched"
+    for name, mdrlt in (("loop", (60, 35)), ("arc", (90, 90))):
+        d = searched / "contours" / name
+        d.mkdir(parents=True)
+        (d / "settings.json").write_text(json.dumps(dict(config=dict(cut=dict(regrasp_s=0.4)))))
+        for m, mean in zip(("ntb", "mdrlt1", "mdrlt2"), (SHAPES[name]["ntb"], *mdrlt)):
+            (d / f"{m}.json").write_text(json.dumps(dict(mean_symmetric_difference_mm2=mean)))
+    got = rc.load_searched(searched)
+    assert got["regrasp_s"] == 0.4 and sorted(got["results"]) == ["arc", "loop"]
+    results = rc.load([run])
+    columns = rc.variants(results, {}, got)
+    assert list(columns) == ["0 (recorded)", "0.4 searched"]
+    table = {line.split(" | ")[0].lstrip("| "): line for line in rc.report(results, columns)
+             if line.startswith("| ")}
+    # MDRLT-1 (.4 + .55) / 2, MDRLT-2 (.65 + .55) / 2; best on both (arc: tied with MDRLT-1)
+    assert table["0.4 searched"] == "| 0.4 searched | +0.450 | +0.500 | +0.475 | +0.600 | " \
+        "-0.025 | 2 of 2 |"
