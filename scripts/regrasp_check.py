@@ -8,8 +8,12 @@ SDRLT and the baselines keep one pinch point, so they never regrasp: their recor
 the comparison. Prints markdown (gain over NTB per method and value, MDRLT-1 - SDRLT, shapes);
 rows are kept in `--out` (JSON lines) and a rerun resumes.
 
+`--arm` measures the time to take from our arm model instead: how long its regrasp leaves the
+sheet unheld.
+
 Usage: python scripts/regrasp_check.py runs/testbed_residual_a runs/testbed_residual_b \
-    --regrasp 0.4 1.0 --out runs/regrasp/testbed.jsonl
+    --regrasp 0.4 --out runs/regrasp/testbed.jsonl [--searched runs/anchors_regrasp]
+       python scripts/regrasp_check.py --arm
 """
 
 from __future__ import annotations
@@ -140,9 +144,38 @@ def load_searched(folder: Path) -> dict:
     return dict(regrasp_s=cfg["cut"].get("regrasp_s", 0.0), results=res)
 
 
+def arm_regrasp_s(pairs=(((30, 50), (70, 50)), ((50, 30), (50, 70)), ((40, 40), (60, 60)))):
+    """Seconds our dVRK-like arm model (`--tools arm`) leaves the sheet unheld when the gripper
+    moves from one pinch point (mm) to the next, on contour A: {"a -> b": s}."""
+    from mdrlt.contours import load_contour, split_segments
+    from mdrlt.episode import CutPlan, Episode
+    from mdrlt.sim import simulator
+    config = Config()
+    config = replace(config, sim=replace(config.sim, tools="arm"))
+    contour = load_contour("A")
+    order = tuple(range(len(split_segments(contour))))
+    grasp, times = simulator.CuttingSim._arm_grasp, []
+
+    def timed(sim, v):  # from letting go to holding the next vertex, in simulated time
+        t = sim.data.time
+        grasp(sim, v)
+        times.append(sim.data.time - t)
+
+    simulator.CuttingSim._arm_grasp = timed
+    try:
+        out = {}
+        for a, b in pairs:
+            times.clear()
+            Episode(contour, CutPlan(order, False, (), (a, b)), config).run()
+            out[f"{a} -> {b}"] = round(times[-1], 3)  # the first grasp is the set-up's
+        return out
+    finally:
+        simulator.CuttingSim._arm_grasp = grasp
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("folders", type=Path, nargs="+")
+    ap.add_argument("folders", type=Path, nargs="*", help="`mdrlt reproduce` folders")
     ap.add_argument("--regrasp", type=float, nargs="+", default=[0.4], metavar="S",
                     help="seconds unheld per regrasp (default 0.4, our arm model's)")
     ap.add_argument("--searched", type=Path, metavar="FOLDER",
@@ -150,9 +183,17 @@ def main():
                          "(`mdrlt reproduce --methods mdrlt1 mdrlt2 --regrasp-s S`); only the "
                          "contours it finished are reported")
     ap.add_argument("--contours", nargs="+", metavar="NAME", help="only these contours")
+    ap.add_argument("--arm", action="store_true",
+                    help="only measure how long the arm model's regrasp leaves the sheet "
+                         "unheld (prints JSON; the folders are not read)")
     ap.add_argument("--out", type=Path, help="JSON lines to keep the rows in (resumes)")
     ap.add_argument("--workers", type=int, default=None, help="processes (default: the cores)")
     args = ap.parse_args()
+    if args.arm:
+        print(json.dumps(dict(arm_regrasp_s=arm_regrasp_s())))
+        return
+    if not args.folders:
+        raise MdrltError("name the `mdrlt reproduce` folders to check (or --arm)")
     if any(v <= 0 for v in args.regrasp):
         raise MdrltError("--regrasp: seconds > 0 (0 is the recorded run)")
     results = load(args.folders)
