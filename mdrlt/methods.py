@@ -74,6 +74,7 @@ def _order_cache(contour: Contour, config: Config, kind: str | None = None) -> P
     one. `kind` defaults to what `order_search_kind` picks."""
     kind = kind or order_search_kind(len(split_segments(contour)))
     cfg = config.to_dict()
+    cfg["cut"].pop("regrasp_s", None)  # an NTB cut holds no gripper: no regrasp to wait for
     parts = [np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
              cfg["sheet"], cfg["sim"], cfg["cut"], code_fingerprint()]
     if kind != "exhaustive":

@@ -94,6 +94,16 @@ def test_the_environment_forces_the_search_kind(monkeypatch):
     assert _order_cache(c, SMALL) == _order_cache(c, SMALL, "exhaustive")
 
 
+def test_the_regrasp_time_is_not_part_of_the_key_other_cut_settings_are():
+    """The order search's NTB cuts hold no gripper, so no regrasp time can change them."""
+    from dataclasses import replace
+    c = get_testbed()["I"]
+    slow = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.4))
+    assert _order_cache(c, slow) == _order_cache(c, SMALL)
+    assert _order_cache(c, replace(SMALL, cut=replace(SMALL.cut, kerf_mm=2.0))) != \
+        _order_cache(c, SMALL)
+
+
 def test_cache_keys_differ_between_kinds_and_a_beam_result_never_answers_exhaustive():
     c = get_testbed()["I"]
     keys = {_order_cache(c, SMALL, k) for k in ("exhaustive", "beam-4", "beam-2")}
