@@ -180,8 +180,12 @@ def _config(args):
     """The default Config with the command's --tools and --regrasp-s."""
     from mdrlt.config import Config
     cfg = Config()
-    return replace(cfg, sim=replace(cfg.sim, tools=getattr(args, "tools", "kinematic")),
-                   cut=replace(cfg.cut, regrasp_s=getattr(args, "regrasp_s", 0.0)))
+    tools, regrasp = getattr(args, "tools", "kinematic"), getattr(args, "regrasp_s", 0.0)
+    if regrasp and tools == "arm":
+        raise MdrltError("--regrasp-s is for kinematic tools: the arm tools take their own "
+                         "travel time")
+    return replace(cfg, sim=replace(cfg.sim, tools=tools),
+                   cut=replace(cfg.cut, regrasp_s=regrasp))
 
 
 def _needs_run(args):

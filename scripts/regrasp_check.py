@@ -140,8 +140,20 @@ def load_searched(folder: Path) -> dict:
     if not res:
         raise MdrltError(f"{folder}: no contour with NTB, MDRLT-1 and MDRLT-2 finished")
     name = next(iter(res))
-    cfg = json.loads((folder / "contours" / name / "settings.json").read_text())["config"]
-    return dict(regrasp_s=cfg["cut"].get("regrasp_s", 0.0), results=res)
+    settings = json.loads((folder / "contours" / name / "settings.json").read_text())
+    return dict(regrasp_s=settings["config"]["cut"].get("regrasp_s", 0.0), results=res,
+                settings=settings)
+
+
+def check_searched(searched: dict, recorded: dict) -> None:
+    """Refuse a searched folder that differs from the recorded run in more than the regrasp
+    time (profile, trials, seed, the rest of the Config)."""
+    from mdrlt.rundir import differences
+    ignore = ("config.cut.regrasp_s", "versions", "contour", "contour_points", "closed")
+    diff = [d for d in differences(recorded, searched["settings"]) if not d.startswith(ignore)]
+    if diff:
+        raise MdrltError(f"--searched: made with other settings than the recorded run: "
+                         f"{', '.join(diff)}")
 
 
 def arm_regrasp_s(pairs=(((30, 50), (70, 50)), ((50, 30), (50, 70)), ((40, 40), (60, 60)))):
@@ -202,6 +214,9 @@ def main():
     searched = load_searched(args.searched) if args.searched else None
     if searched:
         results = {k: v for k, v in results.items() if k in searched["results"]}
+        if not results:
+            raise MdrltError(f"{args.searched}: no contour in common with the recorded folders")
+        check_searched(searched, next(iter(results.values()))[1])
         same = sum(searched["results"][k]["ntb"]["trials"] == v[2]["ntb"]["trials"]
                    for k, v in results.items())
         print(f"{args.searched}: NTB's trials as recorded on {same} of {len(results)} contours")

@@ -107,6 +107,8 @@ def test_regrasp_seconds_are_checked_and_a_setting_of_the_run(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         main(["cut", "A", "--regrasp-s", "-1"])
     assert e.value.code == 2 and "--regrasp-s" in capsys.readouterr().err
+    assert main(["cut", "A", "--tools", "arm", "--regrasp-s", "0.4", "--trials", "1"]) == 2
+    assert "kinematic tools" in capsys.readouterr().err  # the arms travel in their own time
     args = build_parser().parse_args(["reproduce", "--regrasp-s", "0.4", "--out", "x"])
     assert _config(args).cut.regrasp_s == 0.4
     out = tmp_path / "repro"

@@ -81,3 +81,12 @@ def test_a_searched_folder_adds_its_column(run, tmp_path):
     # MDRLT-1 (.4 + .55) / 2, MDRLT-2 (.65 + .55) / 2; best on both (arc: tied with MDRLT-1)
     assert table["0.4 searched"] == "| 0.4 searched | +0.450 | +0.500 | +0.475 | +0.600 | " \
         "-0.025 | 2 of 2 |"
+
+
+def test_a_searched_folder_with_other_settings_than_the_regrasp_is_refused():
+    recorded = dict(contour="loop", trials=10, seed=0, profile=dict(name="residual"),
+                    config=dict(cut=dict(kerf_mm=1.0)))
+    same = dict(recorded, contour="arc", config=dict(cut=dict(kerf_mm=1.0, regrasp_s=0.4)))
+    rc.check_searched(dict(settings=same), recorded)  # only the regrasp time differs
+    with pytest.raises(rc.MdrltError, match="trials"):
+        rc.check_searched(dict(settings=dict(same, trials=5)), recorded)
