@@ -180,10 +180,12 @@ def _config(args):
     """The default Config with the command's --tools and --regrasp-s."""
     from mdrlt.config import Config
     cfg = Config()
-    tools, regrasp = getattr(args, "tools", "kinematic"), getattr(args, "regrasp_s", 0.0)
-    if regrasp and tools == "arm":
+    tools, regrasp = getattr(args, "tools", "kinematic"), getattr(args, "regrasp_s", None)
+    if regrasp is not None and tools == "arm":
         raise MdrltError("--regrasp-s is for kinematic tools: the arm tools take their own "
                          "travel time")
+    if regrasp is None:  # the default; arms ignore it, so their runs record none
+        regrasp = 0.0 if tools == "arm" else cfg.cut.regrasp_s
     return replace(cfg, sim=replace(cfg.sim, tools=tools),
                    cut=replace(cfg.cut, regrasp_s=regrasp))
 
@@ -326,7 +328,8 @@ def cmd_search(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from mdrlt.experiments import reproduce, reproduce_cost, resolve_contours, run_settings
+    from mdrlt.experiments import (finished_methods, reproduce, reproduce_cost,
+                                   resolve_contours, run_settings)
     contours = resolve_contours(args.contours)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     cands = BASELINE_CANDIDATES[args.profile]
@@ -343,13 +346,17 @@ def cmd_reproduce(args) -> int:
                                        for m, p in per_method.items()})))
         return 0
     out = check_out_dir(args.out)
+    for folder in args.reuse:
+        finished_methods(folder)  # a reproduction folder, or a clear error
+        if Path(folder).resolve() == out.resolve():
+            raise MdrltError(f"--reuse {folder}: is the --out folder (rerunning resumes it)")
     check_reproduction(out, run_settings(contours[0], args.trials, args.seed, args.profile,
                                          config), args.overwrite)
     _say_cost(args, f"reproduce: {len(contours)} contours x {len(methods)} methods", cost)
     summary = reproduce(contours, out, methods=methods, trials=args.trials, config=config,
                         seed=args.seed, profile=args.profile, workers=args.workers,
                         executor=args.executor, ray_address=args.ray_address, quiet=args.json,
-                        overwrite=args.overwrite)
+                        overwrite=args.overwrite, reuse=args.reuse)
     if args.json:
         print(json.dumps(summary["overall"]))
         return 0
@@ -357,6 +364,10 @@ def cmd_reproduce(args) -> int:
     for m, o in summary["overall"].items():
         print(f"{m:>7}: improvement over NTB {o['mean_improvement_over_ntb']:+.3f}, "
               f"spread {o['mean_spread_mm2']:.1f} mm², best on {o['best_on']}")
+    reused = Counter(r["reused_from"] for by in finished_methods(out, methods).values()
+                     for r in by.values() if "reused_from" in r)
+    for folder, n in reused.items():
+        print(f"reused {n} results from {folder}")
     for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
         print(f"wrote {out / f}")
     if args.video:
@@ -516,6 +527,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True, type=_path,
                     help="output directory (rerun to resume)")
     _overwrite(rp)
+    rp.add_argument("--reuse", nargs="+", default=[], type=_path, metavar="DIR",
+                    help="reproduction folders to copy results from instead of running them, "
+                         "where their settings differ only in what the method ignores (SDRLT "
+                         "and the baselines never regrasp: --regrasp-s)")
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
     rp.add_argument("--dry-run", action="store_true",
                     help="only print (JSON) what it would run at most: episodes, policies "
@@ -527,10 +542,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _regrasp(p):
     from mdrlt.config import CutConfig
-    p.add_argument("--regrasp-s", type=_seconds, default=CutConfig.regrasp_s, metavar="S",
+    p.add_argument("--regrasp-s", type=_seconds, metavar="S",
                    help="seconds the sheet hangs unheld (fixed pins apart) while the gripper "
                         "moves to the next stroke's pinch point, kinematic tools (default "
-                        f"{CutConfig.regrasp_s:g}: at once; our arm model takes about 0.4)")
+                        f"{CutConfig.regrasp_s:g}, our arm model's; 0: at once)")
 
 
 def _seconds(text: str) -> float:

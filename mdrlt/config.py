@@ -81,11 +81,14 @@ class CutConfig:
     capture_mm: float = 2.0  #: the blade catches material edges this close (plan view)
     max_gripper_displacement_mm: float = 10.0  #: tension moves beyond this are ignored
     #: kinematic tools: seconds the sheet hangs unheld (fixed pins apart) while the gripper
-    #: travels to the next stroke's pinch point; 0: it lets go and grasps at once (arm tools
-    #: take their own travel time)
-    regrasp_s: float = 0.0
+    #: travels to the next stroke's pinch point: 0.4, our arm model's regrasp (0.36-0.49 s,
+    #: `scripts/regrasp_check.py --arm`); 0: it lets go and grasps at once (arm tools take
+    #: their own travel time and ignore it)
+    regrasp_s: float = 0.4
 
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("regrasp_s",)  #: not recorded at their default
+    #: fields added after runs were recorded without them, with the value those runs had: not
+    #: recorded while they hold it (`mdrlt.rundir.record`), so those runs still resume
+    LATER_FIELDS: ClassVar[dict[str, object]] = {"regrasp_s": 0.0}
 
 
 @dataclass(frozen=True)

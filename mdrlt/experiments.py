@@ -7,13 +7,15 @@ resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search ru
 `contours/<name>/settings.json` (what produced them: a rerun with other settings is refused,
 see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
 On a contour without joint areas MDRLT-2 has no fixed pin and is MDRLT-1: its file repeats
-MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own.
+MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own. A result taken
+from another reproduction (`reuse`) names it in `reused_from`.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import shutil
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -26,10 +28,11 @@ from mdrlt.config import Config
 from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, split_segments
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
-from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, LABELS, METHODS,
-                            PROFILES, SearchProfile, method_cost, search_profile)
+from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, IGNORES, LABELS,
+                            METHODS, PROFILES, SearchProfile, method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
-from mdrlt.rundir import claim, contour_settings, finished, record, write_json
+from mdrlt.rundir import (SETTINGS, claim, contour_settings, differences, finished, record,
+                          write_json)
 
 
 def resolve_contours(specs: list[str]) -> list[Contour]:
@@ -73,16 +76,17 @@ def finished_methods(folder, methods=METHODS) -> dict[str, dict[str, dict]]:
 
 def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
                profile: str | SearchProfile, candidates: int, workers, executor, ray_address,
-               config: Config, quiet: bool) -> dict:
-    """One method's result on one contour (resuming): a baseline choosing from `candidates`
-    pinch points, or a search of `profile` and its trials."""
+               config: Config, quiet: bool, reuse=()) -> dict:
+    """One method's result on one contour (resuming, or reusing one of the `reuse` folders'):
+    a baseline choosing from `candidates` pinch points, or a search of `profile` and its
+    trials."""
     path = method_path(out, contour.name, method)
-    if (res := finished(path)) is not None:
+    if (res := finished(path)) is not None or (res := reused(contour.name, method, out, reuse)):
         return res
     if method == "mdrlt2" and not has_joint_areas(contour):
         # no joint area, no fixed pin: MDRLT-2 is MDRLT-1 (the same draw, policies and trials)
         twin = run_method(contour, "mdrlt1", out, trials, seed, profile, candidates, workers,
-                          executor, ray_address, config, quiet)
+                          executor, ray_address, config, quiet, reuse)
         res = {**twin, "method": method, "same_as": "mdrlt1", "wall_s": 0.0, "cpu_s": 0.0}
         write_json(path, res)
         return res
@@ -102,6 +106,30 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, res)
     return res
+
+
+def reusable(method: str, recorded: dict, settings: dict) -> bool:
+    """Whether a result of `method` made with the `recorded` contour settings is the one the
+    `settings` would make: they differ only in what the method ignores (`registry.IGNORES`)."""
+    return set(differences(recorded, settings)) <= set(IGNORES.get(method, ()))
+
+
+def reused(contour: str, method: str, out: Path, folders) -> dict | None:
+    """The first of the reproduction `folders` with a finished, `reusable` result of `method`
+    on `contour` for `out`'s settings, copied into `out` with its search; None if none has."""
+    mine = finished(Path(out) / "contours" / contour / SETTINGS)
+    for folder in folders:
+        res = finished(method_path(folder, contour, method))
+        theirs = finished(Path(folder) / "contours" / contour / SETTINGS)
+        if res is None or theirs is None or mine is None or not reusable(method, theirs, mine):
+            continue
+        if search_path(folder, contour, method).is_dir():
+            shutil.copytree(search_path(folder, contour, method), search_path(out, contour, method),
+                            dirs_exist_ok=True)
+        res = {**res, "reused_from": res.get("reused_from", str(folder))}
+        write_json(method_path(out, contour, method), res)
+        return res
+    return None
 
 
 def has_joint_areas(contour: Contour) -> bool:
@@ -139,6 +167,7 @@ class ContourJob:
     search: SearchProfile
     candidates: int  #: the baselines' pinch-point candidates
     config: Config
+    reuse: tuple = ()  #: reproduction folders whose reusable results it takes (`reused`)
 
 
 def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address=None,
@@ -150,7 +179,7 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
             print(f"[reproduce] {job.contour.name} {LABELS[m]}", flush=True)
         out[m] = run_method(job.contour, m, job.out, job.trials, job.seed, job.search,
                             job.candidates, workers, executor, ray_address, job.config,
-                            quiet or not bars)
+                            quiet or not bars, job.reuse)
     return out
 
 
@@ -174,13 +203,15 @@ def _work(job: ContourJob) -> float:
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
               seed: int = 0, profile: str = DEFAULT_PROFILE, workers=None, executor: str = "local",
               ray_address=None, config: Config | None = None, quiet: bool = False,
-              overwrite: bool = False) -> dict:
+              overwrite: bool = False, reuse=()) -> dict:
     """Run everything (resuming) and write the tables and figures; returns the summary.
     A contour's folder holding other settings is refused before any work, unless
     `overwrite` (then it starts over). With several local workers and at least as many
     contours, each worker runs whole contours, the longest first (every contour is seeded on
     its own, so the results are those of one process); otherwise the contours run one by one,
-    each search's jobs spread over the workers (or Ray)."""
+    each search's jobs spread over the workers (or Ray). A result that one of the `reuse`
+    reproduction folders holds, made with settings that differ only in what its method
+    ignores, is copied instead of run (`reused`)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")
@@ -191,7 +222,8 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     claim({out / "contours" / c.name: run_settings(c, trials, seed, profile, config)
            for c in contours}, overwrite)
     jobs = [ContourJob(c, tuple(methods), out, trials, seed, PROFILES[profile],
-                       BASELINE_CANDIDATES[profile], config) for c in contours]
+                       BASELINE_CANDIDATES[profile], config, tuple(map(Path, reuse)))
+            for c in contours]
     pool = workers or default_workers()
     if executor == "local" and 1 < pool <= len(jobs):
         first = sorted(jobs, key=_work, reverse=True)

@@ -17,6 +17,10 @@ LABELS = dict(ntb="NTB", sfp="SFP", stp="STP", sdrlt="SDRLT", mdrlt1="MDRLT-1", 
 HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tension",
             sdrlt="one learned pinch point", mdrlt1="one learned pinch point per segment",
             mdrlt2="mdrlt1 plus fixed pins at the joints")
+#: settings a method's results do not depend on (dotted keys of a reproduction contour's
+#: `settings.json`): a method that holds at most one pinch point never regrasps
+#: (`reproduce --reuse` takes such results from a run that differs only there)
+IGNORES = {m: ("config.cut.regrasp_s",) for m in ("ntb", "sfp", "stp", "sdrlt")}
 DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9
@@ -100,8 +104,9 @@ class SearchProfile:
     #: 14 anchors it scores 10.4 offsets and picks the grid's best on 72,
     #: `scripts/base_search_replay.py`)
     base_search: str = "grid"
-    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_grid", "base_radius_mm", "base_search")
+    #: recorded by run directories only where not these (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
+                                                 "base_search": "grid"}
 
     def __post_init__(self):
         check_base_search(self.base_search)

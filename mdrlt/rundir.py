@@ -15,7 +15,7 @@ import json
 import os
 import shutil
 import tempfile
-from dataclasses import asdict, fields
+from dataclasses import asdict
 from pathlib import Path
 from typing import Mapping
 
@@ -108,14 +108,13 @@ def check_out_dir(path, flag: str = "--out") -> Path:
 
 # ------------------------------------------------------------- run directories
 def record(obj) -> dict:
-    """A settings dataclass as run directories record it: `asdict`, less the fields it names in
-    its `LATER_FIELDS` while they hold their default (fields added after runs were recorded
-    without them: those runs still resume)."""
-    later = getattr(obj, "LATER_FIELDS", ())
+    """A settings dataclass as run directories record them: `asdict`, less the fields of its
+    `LATER_FIELDS` while they hold the value runs recorded without them had (fields added
+    later: those runs still resume)."""
     out = asdict(obj)
-    for f in fields(obj):
-        if f.name in later and getattr(obj, f.name) == f.default:
-            out.pop(f.name)
+    for name, old in getattr(obj, "LATER_FIELDS", {}).items():
+        if getattr(obj, name) == old:
+            out.pop(name)
     return out
 
 

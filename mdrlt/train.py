@@ -75,8 +75,8 @@ class TrainConfig:
     n_envs: int = field(default_factory=lambda: max(1, min(2, os.cpu_count() or 1)))
     vec_env: str = "threads"  #: how several envs step: "threads" (one process) or "subproc"
     seed: int = 0
-    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("algorithm",)
+    #: recorded by run directories only where not this (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[dict[str, object]] = {"algorithm": "trpo"}
 
 
 def _task_json(task: TensionTaskConfig) -> dict:

@@ -99,7 +99,10 @@ def test_render_and_cut_video_write_mp4_and_png(tmp_path, monkeypatch, capsys):
 
 
 def test_regrasp_seconds_are_checked_and_a_setting_of_the_run(tmp_path, capsys):
-    """--regrasp-s reaches the Config; a reproduction made without it is not resumed with it."""
+    """--regrasp-s reaches the Config (the default where not given, none for the arms); a
+    reproduction made with an instant regrasp is not resumed with the default one."""
+    from dataclasses import replace
+
     from mdrlt.cli import _config, build_parser
     from mdrlt.config import Config
     from mdrlt.experiments import run_settings
@@ -109,13 +112,29 @@ def test_regrasp_seconds_are_checked_and_a_setting_of_the_run(tmp_path, capsys):
     assert e.value.code == 2 and "--regrasp-s" in capsys.readouterr().err
     assert main(["cut", "A", "--tools", "arm", "--regrasp-s", "0.4", "--trials", "1"]) == 2
     assert "kinematic tools" in capsys.readouterr().err  # the arms travel in their own time
-    args = build_parser().parse_args(["reproduce", "--regrasp-s", "0.4", "--out", "x"])
-    assert _config(args).cut.regrasp_s == 0.4
+    args = build_parser().parse_args(["reproduce", "--regrasp-s", "0", "--out", "x"])
+    assert _config(args).cut.regrasp_s == 0.0
+    parse = build_parser().parse_args
+    assert _config(parse(["reproduce", "--out", "x"])).cut.regrasp_s == Config().cut.regrasp_s
+    arm = _config(parse(["cut", "A", "--tools", "arm"]))  # the arms ignore it
+    assert arm.sim.tools == "arm" and "regrasp_s" not in arm.to_dict()["cut"]
     out = tmp_path / "repro"
     from mdrlt.contours import load_contour
-    claim({out / "contours" / "A": run_settings(load_contour("A"), 1, 0, "quick", Config())},
+    instant = replace(Config(), cut=replace(Config().cut, regrasp_s=0.0))  # runs before 0.4
+    claim({out / "contours" / "A": run_settings(load_contour("A"), 1, 0, "quick", instant)},
           False)
     code = main(["reproduce", "--contours", "A", "--methods", "ntb", "--trials", "1",
-                 "--profile", "quick", "--regrasp-s", "0.4", "--out", str(out)])
+                 "--profile", "quick", "--out", str(out)])
     err = capsys.readouterr().err
     assert code == 2 and "regrasp_s" in err, err
+
+
+def test_reuse_needs_a_reproduction_folder_other_than_out(tmp_path, capsys):
+    from mdrlt.cli import main
+    assert main(["reproduce", "--contours", "H", "--reuse", str(tmp_path), "--out",
+                 str(tmp_path / "o")]) == 2
+    assert "not a `mdrlt reproduce` folder" in capsys.readouterr().err
+    (tmp_path / "o" / "contours").mkdir(parents=True)
+    assert main(["reproduce", "--contours", "H", "--reuse", str(tmp_path / "o"), "--out",
+                 str(tmp_path / "o")]) == 2
+    assert "is the --out folder" in capsys.readouterr().err

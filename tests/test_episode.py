@@ -105,7 +105,8 @@ def test_a_slow_regrasp_leaves_the_sheet_unheld_between_pinch_points():
         if ep.index == 0:
             held.append((ep.stroke, ep.grasp_point_mm is not None, ep.sim.data.time))
 
-    at_once, slowly = (Episode(c, two, cfg, seed=1, trial=2) for cfg in (SMALL, slow))
+    instant = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.0))
+    at_once, slowly = (Episode(c, two, cfg, seed=1, trial=2) for cfg in (instant, slow))
     a = at_once.run(watch).summary()
     t_fast = [t for s, _, t in held if s == 1]
     held.clear()
@@ -114,6 +115,8 @@ def test_a_slow_regrasp_leaves_the_sheet_unheld_between_pinch_points():
     assert t_slow[0] - t_fast[0] == pytest.approx(0.5)  # it waited, then grasped again
     assert a != b  # the sheet hung free meanwhile
     one = two.with_pinch((30.0, 50.0))
-    assert Episode(c, one, SMALL, seed=1, trial=2).run().summary() == \
+    assert Episode(c, one, instant, seed=1, trial=2).run().summary() == \
         Episode(c, one, slow, seed=1, trial=2).run().summary()
-    assert "regrasp_s" not in SMALL.to_dict()["cut"] and slow.to_dict()["cut"]["regrasp_s"] == 0.5
+    # 0, what runs recorded before the field existed had, is not recorded; the default 0.4 is
+    assert "regrasp_s" not in instant.to_dict()["cut"] and slow.to_dict()["cut"]["regrasp_s"] == 0.5
+    assert SMALL.cut.regrasp_s == 0.4 and SMALL.to_dict()["cut"]["regrasp_s"] == 0.4

@@ -144,3 +144,32 @@ def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path
     # nothing to run: the work estimate (and `--dry-run`) counts MDRLT-2 here as free
     assert not experiments.reproduce_cost(arc, "mdrlt2", 2, 2, "tiny")
     assert experiments.reproduce_cost(arc, "mdrlt1", 2, 2, "tiny")["policies"] > 0
+
+
+def test_results_of_methods_that_never_regrasp_are_reused_from_a_run_without_the_regrasp(
+        tmp_path, monkeypatch):
+    """`reuse`: SDRLT and the baselines hold one pinch point (or none), so a run that differs
+    only in the regrasp time holds their results: they are copied, with their search, and equal
+    a fresh run's; a method that regrasps, or other settings, are not reused."""
+    from dataclasses import replace
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt")
+    instant = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.0))
+    kw = dict(methods=methods, trials=2, profile="tiny", workers=1, quiet=True)
+    old, new, fresh = tmp_path / "old", tmp_path / "new", tmp_path / "fresh"
+    experiments.reproduce(h, old, config=instant, **kw)
+    experiments.reproduce(h, new, config=SMALL, reuse=[old], **kw)
+    experiments.reproduce(h, fresh, config=SMALL, **kw)
+    for m in methods:
+        got, ran = (json.loads(experiments.method_path(f, "H", m).read_text()) for f in (new, fresh))
+        assert got["reused_from"] == str(old) and "reused_from" not in ran
+        assert got["trials"] == ran["trials"], m
+    assert (experiments.search_path(new, "H", "sdrlt") / "selection.json").exists()
+
+    recorded, settings = (json.loads((f / "contours" / "H" / "settings.json").read_text())
+                          for f in (old, new))
+    assert experiments.reusable("sdrlt", recorded, settings)
+    assert not experiments.reusable("mdrlt1", recorded, settings)  # it regrasps
+    assert not experiments.reusable("sfp", dict(recorded, trials=3), settings)

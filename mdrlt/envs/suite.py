@@ -92,8 +92,8 @@ class TensionTaskConfig:
     #: score on the last step, 0 before); both return minus the episode's score
     reward: str = "dense"
     config: Config = field(default_factory=Config)
-    #: recorded by run directories only where not their default (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[tuple[str, ...]] = ("base_offset_mm", "reward")
+    #: recorded by run directories only where not these (`mdrlt.rundir.record`)
+    LATER_FIELDS: ClassVar[dict[str, object]] = {"base_offset_mm": (0.0, 0.0), "reward": "dense"}
 
 
 class Physics(engine.Physics):
