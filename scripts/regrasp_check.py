@@ -34,6 +34,8 @@ from mdrlt.registry import LABELS, METHODS
 from mdrlt.search.executors import run_jobs
 
 REGRASPED = ("mdrlt1", "mdrlt2")  #: the methods whose pinch point changes between strokes
+#: the Config of the recorded runs: the default but an instant regrasp (their time)
+INSTANT = replace(Config(), cut=replace(Config().cut, regrasp_s=0.0))
 
 
 def load(folders: list[Path]) -> dict:
@@ -54,10 +56,11 @@ def cut_again(job: tuple) -> dict:
     the row is added to the JSON lines at `out` (if any) as soon as it is done."""
     from mdrlt.search.multipoint import cut_with_run
     folder, settings, method, regrasp_s, out = job
-    config = Config()
+    config = INSTANT
     if settings["config"] != json.loads(json.dumps(config.to_dict())):
         raise MdrltError(f"{folder}/{settings['contour']}: made with another Config than the "
-                         "default; this check cuts with the default's")
+                         "default's with an instant regrasp (--regrasp-s 0); this check cuts "
+                         "with that one's")
     contour = Contour(settings["contour"], np.array(settings["contour_points"]),
                       settings["closed"])
     cfg = replace(config, cut=replace(config.cut, regrasp_s=regrasp_s))

@@ -10,7 +10,10 @@ import argparse
 import json
 from pathlib import Path
 
-from mdrlt.registry import LABELS
+from mdrlt.config import CutConfig
+from mdrlt.experiments import finished_methods
+from mdrlt.registry import LABELS, METHODS
+from mdrlt.rundir import finished
 
 #: the seed's published relative improvements over NTB (Berkeley result notebook for SFP, STP,
 #: SDRLT over its 14 shapes; the MDRLT paper for MDRLT-2), see ../shared/anchor-contours/README.md
@@ -46,21 +49,31 @@ def section(title: str, folder: Path) -> str:
 
 
 def command(folder: Path) -> str:
-    """The `mdrlt reproduce` command that made `folder` (contours by name or file), or, for a
-    folder pooled by `scripts/merge_reproductions.py`, its parts' commands and the merge."""
+    """The `mdrlt reproduce` command that made `folder` (contours by name or file), after those
+    of the folders it reused results from; or, for a folder pooled by
+    `scripts/merge_reproductions.py`, its parts' commands and the merge."""
     s = json.loads((folder / "summary.json").read_text())
     st, names = s["settings"], list(s["contours"])
     if st.get("merged_from"):
         return "\n".join([*(command(Path(f)) for f in st["merged_from"]),
                           "python scripts/merge_reproductions.py "
                           f"{' '.join(st['merged_from'])} --out {folder}"])
+    results = [r for by in finished_methods(folder, s["methods"]).values() for r in by.values()]
+    reused = sorted({r["reused_from"] for r in results if "reused_from" in r})
+    regrasp = finished(next((folder / "contours").glob("*/settings.json")))["config"]["cut"] \
+        .get("regrasp_s", CutConfig.LATER_FIELDS["regrasp_s"])
+    options = "".join([
+        "" if s["methods"] == list(METHODS) else f" --methods {' '.join(s['methods'][1:])}",
+        "" if regrasp == CutConfig.regrasp_s else f" --regrasp-s {regrasp:g}",
+        f" --reuse {' '.join(reused)}" if reused else ""])
     testbed = [chr(c) for c in range(ord("A"), ord("O"))]
     berkeley = all(n.startswith("pts_") for n in names)
     contours = "testbed" if names == testbed else \
         "../shared/anchor-contours" if berkeley and len(names) == 14 else \
         " ".join(f"../shared/anchor-contours/{n}.npz" if berkeley else n for n in names)
-    return (f"mdrlt reproduce --contours {contours} --profile {st['profile']} "
-            f"--trials {st['trials']} --seed {st['seed']} --out {folder}")
+    return "\n".join([*(command(Path(f)) for f in reused),
+                      f"mdrlt reproduce --contours {contours} --profile {st['profile']} "
+                      f"--trials {st['trials']} --seed {st['seed']}{options} --out {folder}"])
 
 
 def title(folder: Path) -> str:

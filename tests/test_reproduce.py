@@ -173,3 +173,11 @@ def test_results_of_methods_that_never_regrasp_are_reused_from_a_run_without_the
     assert experiments.reusable("sdrlt", recorded, settings)
     assert not experiments.reusable("mdrlt1", recorded, settings)  # it regrasps
     assert not experiments.reusable("sfp", dict(recorded, trials=3), settings)
+    # REPRODUCTION.md's commands: the reused folder's first, then the reusing one's
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import write_reproduction
+    head = "mdrlt reproduce --contours H --profile tiny --trials 2 --seed 0 --methods sfp sdrlt"
+    assert write_reproduction.command(new).splitlines() == [
+        f"{head} --regrasp-s 0 --out {old}", f"{head} --reuse {old} --out {new}"]
