@@ -18,6 +18,9 @@ object per folder and one for all of them together.
 - `mdrlt2_without_pins_s`: MDRLT-2's seconds on contours where it has no fixed pin (where the
   reproduction now repeats MDRLT-1's result instead).
 
+A result copied by `mdrlt reproduce --reuse` keeps the seconds of the run that made it: time
+the folders that made them, not the reusing one.
+
 Usage: python scripts/evaluation_time.py runs/anchors_residual_a runs/anchors_residual_b
 """
 
