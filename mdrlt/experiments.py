@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.config import Config
+from mdrlt.config import Config, CutConfig
 from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, split_segments
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
@@ -117,11 +117,11 @@ def reusable(method: str, recorded: dict, settings: dict) -> bool:
 def reused(contour: str, method: str, out: Path, folders) -> dict | None:
     """The first of the reproduction `folders` with a finished, `reusable` result of `method`
     on `contour` for `out`'s settings, copied into `out` with its search; None if none has."""
-    mine = finished(Path(out) / "contours" / contour / SETTINGS)
-    for folder in folders:
+    mine = finished(Path(out) / "contours" / contour / SETTINGS) if folders else None
+    for folder in folders if mine is not None else ():
         res = finished(method_path(folder, contour, method))
         theirs = finished(Path(folder) / "contours" / contour / SETTINGS)
-        if res is None or theirs is None or mine is None or not reusable(method, theirs, mine):
+        if res is None or theirs is None or not reusable(method, theirs, mine):
             continue
         if search_path(folder, contour, method).is_dir():
             shutil.copytree(search_path(folder, contour, method), search_path(out, contour, method),
@@ -152,6 +152,11 @@ def run_settings(contour: Contour, trials: int, seed: int, profile: str, config:
     """What every result of a contour's folder depends on (its `settings.json`)."""
     return contour_settings(contour, trials=trials, seed=seed,
                             profile=profile_settings(profile), config=config.to_dict())
+
+
+def recorded_regrasp_s(settings: dict) -> float:
+    """The regrasp time of a run's settings record (records from before the field: instant)."""
+    return settings["config"]["cut"].get("regrasp_s", CutConfig.LATER_FIELDS["regrasp_s"])
 
 
 @dataclass(frozen=True)

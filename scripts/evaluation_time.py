@@ -2,7 +2,8 @@
 object per folder and one for all of them together.
 
 - `methods_wall_s`: the sum of the methods' own `wall_s` (a method resumed part-way counts only
-  what was left); `methods_cpu_s`: the same for `cpu_s`, where recorded (since 04a9a81);
+  what was left); `methods_cpu_s`: the same for `cpu_s`, where recorded (since 04a9a81),
+  and `cpu_s_by_method` per method;
 - `training_s`: the learned methods' finalists' training runs (their `progress.csv` seconds,
   keep-best nominal episodes included);
 - `base_search_s`, `selection_s`: a finalist's offset search (from the end of the job before
@@ -27,6 +28,7 @@ Usage: python scripts/evaluation_time.py runs/anchors_residual_a runs/anchors_re
 from __future__ import annotations
 
 import argparse
+from collections import Counter
 import json
 from pathlib import Path
 
@@ -63,11 +65,12 @@ def finalists(search: Path) -> list[dict]:
 
 def breakdown(folders: list[Path]) -> dict:
     wall = cpu = training = base = descent = selection = no_pins = 0.0
-    skipped = 0
+    skipped, by_method = 0, Counter()
     for f in folders:
         for name, res in finished_methods(f).items():
             wall += sum(r.get("wall_s", 0.0) for r in res.values())
             cpu += sum(r.get("cpu_s", 0.0) for r in res.values())
+            by_method.update({m: r.get("cpu_s", 0.0) for m, r in res.items()})
             man = finished(search_path(f, name, "mdrlt2") / "manifest.json")
             if "mdrlt2" in res and (res["mdrlt2"].get("same_as") or
                                     (man is not None and not man["fixed_pins"])):
@@ -82,7 +85,8 @@ def breakdown(folders: list[Path]) -> dict:
                     descent += ph["base"] * ph["descent_share"]
                     selection += ph["selection"]
     r = lambda v: round(v, 1)  # noqa: E731
-    return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu), training_s=r(training),
+    return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu),
+                cpu_s_by_method={m: r(v) for m, v in by_method.items()}, training_s=r(training),
                 base_search_s=r(base), selection_s=r(selection),
                 other_s=r(wall - training - base - selection), finalists_skipped=skipped,
                 base_search_descent_s=r(descent), mdrlt2_without_pins_s=r(no_pins))

@@ -29,7 +29,7 @@ from shapes import JsonLines, cli
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.errors import MdrltError
-from mdrlt.experiments import finished_methods, search_path
+from mdrlt.experiments import finished_methods, recorded_regrasp_s, search_path
 from mdrlt.registry import LABELS, METHODS
 from mdrlt.search.executors import run_jobs
 
@@ -144,16 +144,15 @@ def load_searched(folder: Path) -> dict:
         raise MdrltError(f"{folder}: no contour with NTB, MDRLT-1 and MDRLT-2 finished")
     name = next(iter(res))
     settings = json.loads((folder / "contours" / name / "settings.json").read_text())
-    return dict(regrasp_s=settings["config"]["cut"].get("regrasp_s", 0.0), results=res,
-                settings=settings)
+    return dict(regrasp_s=recorded_regrasp_s(settings), results=res, settings=settings)
 
 
 def check_searched(searched: dict, recorded: dict) -> None:
     """Refuse a searched folder that differs from the recorded run in more than the regrasp
     time (profile, trials, seed, the rest of the Config)."""
-    from mdrlt.rundir import differences
-    ignore = ("config.cut.regrasp_s", "versions", "contour", "contour_points", "closed")
-    diff = [d for d in differences(recorded, searched["settings"]) if not d.startswith(ignore)]
+    from mdrlt.rundir import CONTOUR_KEYS, differences
+    diff = [d for d in differences(recorded, searched["settings"])
+            if d != "config.cut.regrasp_s" and d.split(".")[0] not in CONTOUR_KEYS]
     if diff:
         raise MdrltError(f"--searched: made with other settings than the recorded run: "
                          f"{', '.join(diff)}")

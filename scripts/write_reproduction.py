@@ -7,21 +7,31 @@ Usage: python scripts/write_reproduction.py DIR [DIR ...] [--out REPRODUCTION.md
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from mdrlt.config import CutConfig
-from mdrlt.experiments import finished_methods
+from mdrlt.errors import MdrltError
+from mdrlt.experiments import finished_methods, recorded_regrasp_s
 from mdrlt.registry import LABELS, METHODS
 from mdrlt.rundir import finished
+from shapes import cli
 
 #: the seed's published relative improvements over NTB (Berkeley result notebook for SFP, STP,
 #: SDRLT over its 14 shapes; the MDRLT paper for MDRLT-2), see ../shared/anchor-contours/README.md
 SEED = dict(sfp=0.316, stp=0.053, sdrlt=0.423, mdrlt2=0.55)
 
 
+def summary(folder: Path) -> dict:
+    """A finished reproduction's summary.json; MdrltError if `folder` holds none."""
+    s = finished(Path(folder) / "summary.json")
+    if not s or not {"settings", "contours", "methods", "overall"} <= set(s):
+        raise MdrltError(f"{folder}: not a finished `mdrlt reproduce` folder (no readable "
+                         "summary.json)")
+    return s
+
+
 def section(title: str, folder: Path) -> str:
-    s = json.loads((folder / "summary.json").read_text())
+    s = summary(folder)
     st, ov = s["settings"], s["overall"]
     rows = ["| method | mean improvement over NTB | seed's | closed | open | mean spread over "
             "trials (mm²) | mean score (mm²) | best on |",
@@ -52,7 +62,7 @@ def command(folder: Path) -> str:
     """The `mdrlt reproduce` command that made `folder` (contours by name or file), after those
     of the folders it reused results from; or, for a folder pooled by
     `scripts/merge_reproductions.py`, its parts' commands and the merge."""
-    s = json.loads((folder / "summary.json").read_text())
+    s = summary(folder)
     st, names = s["settings"], list(s["contours"])
     if st.get("merged_from"):
         return "\n".join([*(command(Path(f)) for f in st["merged_from"]),
@@ -60,8 +70,8 @@ def command(folder: Path) -> str:
                           f"{' '.join(st['merged_from'])} --out {folder}"])
     results = [r for by in finished_methods(folder, s["methods"]).values() for r in by.values()]
     reused = sorted({r["reused_from"] for r in results if "reused_from" in r})
-    regrasp = finished(next((folder / "contours").glob("*/settings.json")))["config"]["cut"] \
-        .get("regrasp_s", CutConfig.LATER_FIELDS["regrasp_s"])
+    settings = [finished(p) for p in sorted((folder / "contours").glob("*/settings.json"))]
+    regrasp = recorded_regrasp_s(settings[0]) if settings and settings[0] else CutConfig.regrasp_s
     options = "".join([
         "" if s["methods"] == list(METHODS) else f" --methods {' '.join(s['methods'][1:])}",
         "" if regrasp == CutConfig.regrasp_s else f" --regrasp-s {regrasp:g}",
@@ -77,7 +87,7 @@ def command(folder: Path) -> str:
 
 
 def title(folder: Path) -> str:
-    s = json.loads((folder / "summary.json").read_text())
+    s = summary(folder)
     names = list(s["contours"])
     what = "the testbed A–N" if names and names[0] == "A" and len(names) == 14 else \
         ("the 14 Berkeley anchor shapes" if all(n.startswith("pts_") for n in names)
@@ -112,4 +122,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli(main)

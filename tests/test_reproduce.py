@@ -181,3 +181,18 @@ def test_results_of_methods_that_never_regrasp_are_reused_from_a_run_without_the
     head = "mdrlt reproduce --contours H --profile tiny --trials 2 --seed 0 --methods sfp sdrlt"
     assert write_reproduction.command(new).splitlines() == [
         f"{head} --regrasp-s 0 --out {old}", f"{head} --reuse {old} --out {new}"]
+
+
+def test_write_reproduction_refuses_a_folder_without_a_finished_summary(tmp_path):
+    import sys
+    from pathlib import Path
+
+    import pytest
+
+    from mdrlt.errors import MdrltError
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import write_reproduction
+    (tmp_path / "summary.json").write_text("{}")
+    for folder in (tmp_path, tmp_path / "missing"):
+        with pytest.raises(MdrltError, match="not a finished `mdrlt reproduce` folder"):
+            write_reproduction.command(folder)
