@@ -184,8 +184,8 @@ def _config(args):
     if regrasp is not None and tools == "arm":
         raise MdrltError("--regrasp-s is for kinematic tools: the arm tools take their own "
                          "travel time")
-    if regrasp is None:  # the default; arms ignore it, so their runs record none
-        regrasp = 0.0 if tools == "arm" else cfg.cut.regrasp_s
+    if regrasp is None:
+        regrasp = cfg.cut.regrasp_s  # the default (a Config with arm tools holds it at 0)
     return replace(cfg, sim=replace(cfg.sim, tools=tools),
                    cut=replace(cfg.cut, regrasp_s=regrasp))
 

@@ -114,6 +114,12 @@ class Config:
     cut: CutConfig = field(default_factory=CutConfig)
     variation: TrialVariation = field(default_factory=TrialVariation)
 
+    def __post_init__(self):
+        # the arms take their own travel time and ignore `regrasp_s`: hold it at 0 so that a
+        # run records (and resumes) the same whether the library or the CLI made its Config
+        if self.sim.tools == "arm" and self.cut.regrasp_s:
+            object.__setattr__(self, "cut", replace(self.cut, regrasp_s=0.0))
+
     def to_dict(self) -> dict:
         """The settings as run directories record them (`mdrlt.rundir.record`)."""
         from mdrlt.rundir import record

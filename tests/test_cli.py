@@ -118,6 +118,8 @@ def test_regrasp_seconds_are_checked_and_a_setting_of_the_run(tmp_path, capsys):
     assert _config(parse(["reproduce", "--out", "x"])).cut.regrasp_s == Config().cut.regrasp_s
     arm = _config(parse(["cut", "A", "--tools", "arm"]))  # the arms ignore it
     assert arm.sim.tools == "arm" and "regrasp_s" not in arm.to_dict()["cut"]
+    library = Config(sim=replace(Config().sim, tools="arm"))  # the same record from the library
+    assert library.cut.regrasp_s == 0.0 and library.to_dict() == arm.to_dict()
     out = tmp_path / "repro"
     from mdrlt.contours import load_contour
     instant = replace(Config(), cut=replace(Config().cut, regrasp_s=0.0))  # runs before 0.4
