@@ -364,10 +364,10 @@ def cmd_reproduce(args) -> int:
     for m, o in summary["overall"].items():
         print(f"{m:>7}: improvement over NTB {o['mean_improvement_over_ntb']:+.3f}, "
               f"spread {o['mean_spread_mm2']:.1f} mm², best on {o['best_on']}")
-    reused = Counter(r["reused_from"] for by in finished_methods(out, methods).values()
-                     for r in by.values() if "reused_from" in r)
-    for folder, n in reused.items():
-        print(f"reused {n} results from {folder}")
+    results = [r for by in finished_methods(out, methods).values() for r in by.values()]
+    for key, what in (("reused_from", "results"), ("candidates_from", "searches' candidates")):
+        for folder, n in Counter(r[key] for r in results if key in r).items():
+            print(f"reused {n} {what} from {folder}")
     for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
         print(f"wrote {out / f}")
     if args.video:
@@ -530,7 +530,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--reuse", nargs="+", default=[], type=_path, metavar="DIR",
                     help="reproduction folders to copy results from instead of running them, "
                          "where their settings differ only in what the method ignores (SDRLT "
-                         "and the baselines never regrasp: --regrasp-s)")
+                         "and the baselines never regrasp: --regrasp-s); MDRLT-1/2 take their "
+                         "trained candidates and run only the evaluation phase and trials")
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
     rp.add_argument("--dry-run", action="store_true",
                     help="only print (JSON) what it would run at most: episodes, policies "

@@ -8,7 +8,8 @@ resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search ru
 see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
 On a contour without joint areas MDRLT-2 has no fixed pin and is MDRLT-1: its file repeats
 MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own. A result taken
-from another reproduction (`reuse`) names it in `reused_from`.
+from another reproduction (`reuse`) names it in `reused_from`; a search that took its trained
+candidates from one (`registry.CANDIDATES_IGNORE`) names it in `candidates_from`.
 """
 
 from __future__ import annotations
@@ -28,8 +29,9 @@ from mdrlt.config import Config, CutConfig
 from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, split_segments
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
-from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, DEFAULT_PROFILE, IGNORES, LABELS,
-                            METHODS, PROFILES, SearchProfile, method_cost, search_profile)
+from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
+                            IGNORES, LABELS, METHODS, PROFILES, SearchProfile, method_cost,
+                            search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import (SETTINGS, claim, contour_settings, differences, finished, record,
                           write_json)
@@ -90,39 +92,64 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
         res = {**twin, "method": method, "same_as": "mdrlt1", "wall_s": 0.0, "cpu_s": 0.0}
         write_json(path, res)
         return res
-    start, cpu = time.perf_counter(), _cpu_s()
+    start, cpu, seeded = time.perf_counter(), _cpu_s(), None
     if method in BASELINES:
         run = run_baseline(contour, method, trials, seed, config, candidates=candidates,
                            quiet=quiet)
     else:
         from mdrlt.search.multipoint import cut_with_run, run_search
         search_dir = search_path(out, contour.name, method)
+        seeded = reused_candidates(contour.name, method, out, reuse)
         run_search(contour, method, search_dir, profile, seed, config, workers, executor,
                    ray_address, quiet)
         run = cut_with_run(contour, search_dir, method, trials, seed, config)
     # this sitting's seconds (a method resumed part-way counts what was left)
     res = {**run.to_json(), "wall_s": round(time.perf_counter() - start, 1),
            "cpu_s": round(_cpu_s() - cpu, 1)}
+    if seeded:
+        res["candidates_from"] = seeded
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json(path, res)
     return res
 
 
-def reusable(method: str, recorded: dict, settings: dict) -> bool:
+def reusable(method: str, recorded: dict, settings: dict, ignores: dict = IGNORES) -> bool:
     """Whether a result of `method` made with the `recorded` contour settings is the one the
-    `settings` would make: they differ only in what the method ignores (`registry.IGNORES`)."""
-    return set(differences(recorded, settings)) <= set(IGNORES.get(method, ()))
+    `settings` would make: they differ only in what the method ignores (`registry.IGNORES`;
+    `registry.CANDIDATES_IGNORE` for a search's trained candidates)."""
+    return set(differences(recorded, settings)) <= set(ignores.get(method, ()))
+
+
+def _reusable_from(contour: str, method: str, out: Path, folders, ok):
+    """(folder, its result) for each of the `folders` with a finished result of `method` on
+    `contour` whose settings `ok(method, theirs, out's)` accepts."""
+    mine = finished(Path(out) / "contours" / contour / SETTINGS) if folders else None
+    for folder in folders if mine is not None else ():
+        res = finished(method_path(folder, contour, method))
+        theirs = finished(Path(folder) / "contours" / contour / SETTINGS)
+        if res is not None and theirs is not None and ok(method, theirs, mine):
+            yield folder, res
+
+
+def reused_candidates(contour: str, method: str, out: Path, folders) -> str | None:
+    """Seed `out`'s search of `method` on `contour` with the trained candidates of the first of
+    the `folders` whose search trained the same ones (`registry.CANDIDATES_IGNORE`), so that
+    the search resumes them and runs only its evaluation phase; returns that folder (where
+    they came from originally), or None."""
+    ok = partial(reusable, ignores=CANDIDATES_IGNORE)
+    for folder, res in _reusable_from(contour, method, out, folders, ok):
+        theirs = search_path(folder, contour, method) / "candidates"
+        if theirs.is_dir():
+            shutil.copytree(theirs, search_path(out, contour, method) / "candidates",
+                            dirs_exist_ok=True)
+            return res.get("candidates_from", res.get("reused_from", str(folder)))
+    return None
 
 
 def reused(contour: str, method: str, out: Path, folders) -> dict | None:
     """The first of the reproduction `folders` with a finished, `reusable` result of `method`
     on `contour` for `out`'s settings, copied into `out` with its search; None if none has."""
-    mine = finished(Path(out) / "contours" / contour / SETTINGS) if folders else None
-    for folder in folders if mine is not None else ():
-        res = finished(method_path(folder, contour, method))
-        theirs = finished(Path(folder) / "contours" / contour / SETTINGS)
-        if res is None or theirs is None or not reusable(method, theirs, mine):
-            continue
+    for folder, res in _reusable_from(contour, method, out, folders, reusable):
         if search_path(folder, contour, method).is_dir():
             shutil.copytree(search_path(folder, contour, method), search_path(out, contour, method),
                             dirs_exist_ok=True)

@@ -21,6 +21,11 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
 #: `settings.json`): a method that holds at most one pinch point never regrasps
 #: (`reproduce --reuse` takes such results from a run that differs only there)
 IGNORES = {m: ("config.cut.regrasp_s",) for m in ("ntb", "sfp", "stp", "sdrlt")}
+#: settings a multi-point search's candidates (ranking, training, offset search, selection
+#: trials) do not depend on: each candidate's episodes hold its one pinch point for every
+#: stroke, so they never regrasp (`reproduce --reuse` copies them and runs the evaluation
+#: phase and the trials)
+CANDIDATES_IGNORE = {m: ("config.cut.regrasp_s",) for m in ("mdrlt1", "mdrlt2")}
 DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9

@@ -60,7 +60,7 @@ def section(title: str, folder: Path) -> str:
 
 def command(folder: Path) -> str:
     """The `mdrlt reproduce` command that made `folder` (contours by name or file), after those
-    of the folders it reused results from; or, for a folder pooled by
+    of the folders it reused results (or trained candidates) from; or, for a folder pooled by
     `scripts/merge_reproductions.py`, its parts' commands and the merge."""
     s = summary(folder)
     st, names = s["settings"], list(s["contours"])
@@ -69,7 +69,7 @@ def command(folder: Path) -> str:
                           "python scripts/merge_reproductions.py "
                           f"{' '.join(st['merged_from'])} --out {folder}"])
     results = [r for by in finished_methods(folder, s["methods"]).values() for r in by.values()]
-    reused = sorted({r["reused_from"] for r in results if "reused_from" in r})
+    reused = sorted({r[k] for r in results for k in ("reused_from", "candidates_from") if k in r})
     settings = [finished(p) for p in sorted((folder / "contours").glob("*/settings.json"))]
     regrasp = recorded_regrasp_s(settings[0]) if settings and settings[0] else CutConfig.regrasp_s
     options = "".join([

@@ -146,16 +146,20 @@ def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path
     assert experiments.reproduce_cost(arc, "mdrlt1", 2, 2, "tiny")["policies"] > 0
 
 
-def test_results_of_methods_that_never_regrasp_are_reused_from_a_run_without_the_regrasp(
+def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
         tmp_path, monkeypatch):
     """`reuse`: SDRLT and the baselines hold one pinch point (or none), so a run that differs
     only in the regrasp time holds their results: they are copied, with their search, and equal
-    a fresh run's; a method that regrasps, or other settings, are not reused."""
+    a fresh run's. MDRLT-1 regrasps, but each of its candidates holds one pinch point: it takes
+    their trained policies and runs only its evaluation phase, equal to a fresh search. Other
+    settings are not reused."""
     from dataclasses import replace
+
+    from mdrlt.registry import CANDIDATES_IGNORE
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
     monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
-    h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt")
+    h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt", "mdrlt1")
     instant = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.0))
     kw = dict(methods=methods, trials=2, profile="tiny", workers=1, quiet=True)
     old, new, fresh = tmp_path / "old", tmp_path / "new", tmp_path / "fresh"
@@ -164,21 +168,29 @@ def test_results_of_methods_that_never_regrasp_are_reused_from_a_run_without_the
     experiments.reproduce(h, fresh, config=SMALL, **kw)
     for m in methods:
         got, ran = (json.loads(experiments.method_path(f, "H", m).read_text()) for f in (new, fresh))
-        assert got["reused_from"] == str(old) and "reused_from" not in ran
-        assert got["trials"] == ran["trials"], m
+        key = "candidates_from" if m == "mdrlt1" else "reused_from"
+        assert got[key] == str(old) and key not in ran, m
+        assert got["trials"] == ran["trials"] and got["pinch_points"] == ran["pinch_points"], m
+    assert "reused_from" not in json.loads(
+        experiments.method_path(new, "H", "mdrlt1").read_text())
     assert (experiments.search_path(new, "H", "sdrlt") / "selection.json").exists()
+    sel = json.loads((experiments.search_path(new, "H", "mdrlt1") / "selection.json").read_text())
+    assert sel["resumed_candidates"] == sel["candidates_scored"] > 0  # none trained again
+    assert sel["combinations_evaluated"] > 0
 
     recorded, settings = (json.loads((f / "contours" / "H" / "settings.json").read_text())
                           for f in (old, new))
     assert experiments.reusable("sdrlt", recorded, settings)
     assert not experiments.reusable("mdrlt1", recorded, settings)  # it regrasps
+    assert experiments.reusable("mdrlt1", recorded, settings, CANDIDATES_IGNORE)
     assert not experiments.reusable("sfp", dict(recorded, trials=3), settings)
     # REPRODUCTION.md's commands: the reused folder's first, then the reusing one's
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
     import write_reproduction
-    head = "mdrlt reproduce --contours H --profile tiny --trials 2 --seed 0 --methods sfp sdrlt"
+    head = ("mdrlt reproduce --contours H --profile tiny --trials 2 --seed 0 --methods sfp "
+            "sdrlt mdrlt1")
     assert write_reproduction.command(new).splitlines() == [
         f"{head} --regrasp-s 0 --out {old}", f"{head} --reuse {old} --out {new}"]
 
