@@ -365,7 +365,8 @@ def cmd_reproduce(args) -> int:
         print(f"{m:>7}: improvement over NTB {o['mean_improvement_over_ntb']:+.3f}, "
               f"spread {o['mean_spread_mm2']:.1f} mm², best on {o['best_on']}")
     results = [r for by in finished_methods(out, methods).values() for r in by.values()]
-    for key, what in (("reused_from", "results"), ("candidates_from", "searches' candidates")):
+    for key, what in (("reused_from", "results"),
+                      ("candidates_from", "results' trained candidates")):
         for folder, n in Counter(r[key] for r in results if key in r).items():
             print(f"reused {n} {what} from {folder}")
     for f in ("table1.csv", "table1.md", "fig8.png", "fig9.png", "summary.json"):
