@@ -332,10 +332,15 @@ def cmd_reproduce(args) -> int:
                                    resolve_contours, run_settings)
     contours = resolve_contours(args.contours)
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
+    for folder in args.reuse:
+        finished_methods(folder)  # a reproduction folder, or a clear error
     cands = BASELINE_CANDIDATES[args.profile]
-    per_method = {m: sum((reproduce_cost(c, m, args.trials, cands, args.profile)
-                          for c in contours), Counter()) for m in methods}
     config = _config(args)
+    settings = {c.name: run_settings(c, args.trials, args.seed, args.profile, config)
+                for c in contours}
+    per_method = {m: sum((reproduce_cost(c, m, args.trials, cands, args.profile,
+                                         settings[c.name], args.reuse)
+                          for c in contours), Counter()) for m in methods}
     order = sum(_order_episodes(c, config) for c in contours)
     cost = sum(per_method.values(), Counter(episodes=order))
     if args.dry_run:  # upper bounds, nothing run or written
@@ -347,11 +352,9 @@ def cmd_reproduce(args) -> int:
         return 0
     out = check_out_dir(args.out)
     for folder in args.reuse:
-        finished_methods(folder)  # a reproduction folder, or a clear error
         if Path(folder).resolve() == out.resolve():
             raise MdrltError(f"--reuse {folder}: is the --out folder (rerunning resumes it)")
-    check_reproduction(out, run_settings(contours[0], args.trials, args.seed, args.profile,
-                                         config), args.overwrite)
+    check_reproduction(out, settings[contours[0].name], args.overwrite)
     _say_cost(args, f"reproduce: {len(contours)} contours x {len(methods)} methods", cost)
     summary = reproduce(contours, out, methods=methods, trials=args.trials, config=config,
                         seed=args.seed, profile=args.profile, workers=args.workers,

@@ -120,10 +120,10 @@ def reusable(method: str, recorded: dict, settings: dict, ignores: dict = IGNORE
     return set(differences(recorded, settings)) <= set(ignores.get(method, ()))
 
 
-def _reusable_from(contour: str, method: str, out: Path, folders, ok):
+def _reusable_from(contour: str, method: str, mine: dict | None, folders, ok):
     """(folder, its result) for each of the `folders` with a finished result of `method` on
-    `contour` whose settings `ok(method, theirs, out's)` accepts."""
-    mine = finished(Path(out) / "contours" / contour / SETTINGS) if folders else None
+    `contour` whose settings `ok(method, theirs, mine)` accepts (`mine` as JSON records it)."""
+    mine = None if mine is None else json.loads(json.dumps(mine))
     for folder in folders if mine is not None else ():
         res = finished(method_path(folder, contour, method))
         theirs = finished(Path(folder) / "contours" / contour / SETTINGS)
@@ -131,25 +131,47 @@ def _reusable_from(contour: str, method: str, out: Path, folders, ok):
             yield folder, res
 
 
+def _settings(out: Path, contour: str, folders) -> dict | None:
+    """`out`'s recorded settings of `contour` where there are `folders` to reuse from."""
+    return finished(Path(out) / "contours" / contour / SETTINGS) if folders else None
+
+
+def _candidates_from(contour: str, method: str, mine: dict | None, folders):
+    """(folder, its result) for each of the `folders` whose search of `method` on `contour`
+    trained the candidates `mine` would (`registry.CANDIDATES_IGNORE`)."""
+    ok = partial(reusable, ignores=CANDIDATES_IGNORE)
+    for folder, res in _reusable_from(contour, method, mine, folders, ok):
+        if (search_path(folder, contour, method) / "candidates").is_dir():
+            yield folder, res
+
+
+def reuse_kind(contour: str, method: str, mine: dict | None, folders) -> str | None:
+    """What a reproduction with the settings `mine` would take from the `folders` for
+    `method` on `contour`: "result", "candidates" or None."""
+    if next(_reusable_from(contour, method, mine, folders, reusable), None):
+        return "result"
+    return "candidates" if next(_candidates_from(contour, method, mine, folders), None) \
+        else None
+
+
 def reused_candidates(contour: str, method: str, out: Path, folders) -> str | None:
     """Seed `out`'s search of `method` on `contour` with the trained candidates of the first of
     the `folders` whose search trained the same ones (`registry.CANDIDATES_IGNORE`), so that
     the search resumes them and runs only its evaluation phase; returns that folder (where
     they came from originally), or None."""
-    ok = partial(reusable, ignores=CANDIDATES_IGNORE)
-    for folder, res in _reusable_from(contour, method, out, folders, ok):
-        theirs = search_path(folder, contour, method) / "candidates"
-        if theirs.is_dir():
-            shutil.copytree(theirs, search_path(out, contour, method) / "candidates",
-                            dirs_exist_ok=True)
-            return res.get("candidates_from", res.get("reused_from", str(folder)))
+    for folder, res in _candidates_from(contour, method, _settings(out, contour, folders),
+                                        folders):
+        shutil.copytree(search_path(folder, contour, method) / "candidates",
+                        search_path(out, contour, method) / "candidates", dirs_exist_ok=True)
+        return res.get("candidates_from", res.get("reused_from", str(folder)))
     return None
 
 
 def reused(contour: str, method: str, out: Path, folders) -> dict | None:
     """The first of the reproduction `folders` with a finished, `reusable` result of `method`
     on `contour` for `out`'s settings, copied into `out` with its search; None if none has."""
-    for folder, res in _reusable_from(contour, method, out, folders, reusable):
+    for folder, res in _reusable_from(contour, method, _settings(out, contour, folders),
+                                      folders, reusable):
         if search_path(folder, contour, method).is_dir():
             shutil.copytree(search_path(folder, contour, method), search_path(out, contour, method),
                             dirs_exist_ok=True)
@@ -216,19 +238,24 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
 
 
 def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
-                   profile) -> Counter:
-    """`registry.method_cost` as a reproduction runs it: MDRLT-2 on a contour without joint
-    areas reuses MDRLT-1's results and costs nothing."""
-    if method == "mdrlt2" and not has_joint_areas(contour):
+                   profile, settings: dict | None = None, reuse=()) -> Counter:
+    """`registry.method_cost` as a reproduction with the contour `settings` runs it: MDRLT-2
+    on a contour without joint areas reuses MDRLT-1's results and costs nothing, and so does
+    a result taken from one of the `reuse` folders; a search that takes its trained candidates
+    from one trains nothing."""
+    kind = reuse_kind(contour.name, method, settings, reuse)
+    if kind == "result" or (method == "mdrlt2" and not has_joint_areas(contour)):
         return Counter()
-    return method_cost(contour, method, trials, candidates, profile)
+    return method_cost(contour, method, trials, candidates, profile,
+                       trained=kind != "candidates")
 
 
 def _work(job: ContourJob) -> float:
     """A contour's expected work, to start the longest first: its episodes plus its training
     steps at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
-    costs = [reproduce_cost(job.contour, m, job.trials, job.candidates, job.search)
-             for m in job.methods]
+    mine = _settings(job.out, job.contour.name, job.reuse)
+    costs = [reproduce_cost(job.contour, m, job.trials, job.candidates, job.search, mine,
+                            job.reuse) for m in job.methods]
     return sum(c["episodes"] + c["steps"] / 45 for c in costs)
 
 

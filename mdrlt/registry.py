@@ -209,9 +209,11 @@ BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=1
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
-                profile: str | SearchProfile | None) -> Counter:
+                profile: str | SearchProfile | None, trained: bool = True) -> Counter:
     """Upper bounds of one method's work on one contour (no order search): `episodes`,
-    `policies` trained and their environment `steps` (a profile: its name or its sizes)."""
+    `policies` trained and their environment `steps` (a profile: its name or its sizes);
+    `trained` False: a search whose candidates are scored and trained already (its
+    combinations and the trials)."""
     cost = Counter(episodes=trials)
     if method in ("sfp", "stp"):
         cost["episodes"] += candidates
@@ -223,6 +225,8 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         scored = m * (1 if method == "sdrlt" else n)
         combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
         base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
+        if not trained:
+            policies = scored = base = 0
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
                     episodes=scored + policies + combos + base)
     return cost

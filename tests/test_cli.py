@@ -136,6 +136,9 @@ def test_reuse_needs_a_reproduction_folder_other_than_out(tmp_path, capsys):
     assert main(["reproduce", "--contours", "H", "--reuse", str(tmp_path), "--out",
                  str(tmp_path / "o")]) == 2
     assert "not a `mdrlt reproduce` folder" in capsys.readouterr().err
+    assert main(["reproduce", "--contours", "H", "--reuse", str(tmp_path), "--dry-run",
+                 "--out", str(tmp_path / "o")]) == 2  # the estimate reads it: refused first
+    assert "not a `mdrlt reproduce` folder" in capsys.readouterr().err
     (tmp_path / "o" / "contours").mkdir(parents=True)
     assert main(["reproduce", "--contours", "H", "--reuse", str(tmp_path / "o"), "--out",
                  str(tmp_path / "o")]) == 2

@@ -154,6 +154,7 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
     their trained policies and runs only its evaluation phase, equal to a fresh search. Other
     settings are not reused."""
     from dataclasses import replace
+    from functools import partial
 
     from mdrlt.registry import CANDIDATES_IGNORE
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
@@ -164,6 +165,13 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
     kw = dict(methods=methods, trials=2, profile="tiny", workers=1, quiet=True)
     old, new, fresh = tmp_path / "old", tmp_path / "new", tmp_path / "fresh"
     experiments.reproduce(h, old, config=instant, **kw)
+    # the estimate knows: nothing to run for a copied result, no training on copied candidates
+    mine = experiments.run_settings(h[0], 2, 0, "tiny", SMALL)
+    cost = partial(experiments.reproduce_cost, h[0], trials=2, candidates=2, profile="tiny",
+                   settings=mine)
+    assert not cost("sdrlt", reuse=[old]) and cost("sdrlt")["policies"] > 0
+    assert cost("mdrlt1", reuse=[old])["policies"] == 0 < cost("mdrlt1")["policies"]
+    assert 2 < cost("mdrlt1", reuse=[old])["episodes"] < cost("mdrlt1")["episodes"]
     experiments.reproduce(h, new, config=SMALL, reuse=[old], **kw)
     experiments.reproduce(h, fresh, config=SMALL, **kw)
     for m in methods:
