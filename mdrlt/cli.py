@@ -184,10 +184,8 @@ def _config(args):
     if regrasp is not None and tools == "arm":
         raise MdrltError("--regrasp-s is for kinematic tools: the arm tools take their own "
                          "travel time")
-    if regrasp is None:
-        regrasp = cfg.cut.regrasp_s  # the default (a Config with arm tools holds it at 0)
-    return replace(cfg, sim=replace(cfg.sim, tools=tools),
-                   cut=replace(cfg.cut, regrasp_s=regrasp))
+    cfg = replace(cfg, sim=replace(cfg.sim, tools=tools))  # arm tools: regrasp held at 0
+    return cfg if regrasp is None else replace(cfg, cut=replace(cfg.cut, regrasp_s=regrasp))
 
 
 def _needs_run(args):

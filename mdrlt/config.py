@@ -83,7 +83,7 @@ class CutConfig:
     #: kinematic tools: seconds the sheet hangs unheld (fixed pins apart) while the gripper
     #: travels to the next stroke's pinch point: 0.4, our arm model's regrasp (0.36-0.49 s,
     #: `scripts/regrasp_check.py --arm`); 0: it lets go and grasps at once (arm tools take
-    #: their own travel time and ignore it)
+    #: their own travel time: a Config with them holds it at 0)
     regrasp_s: float = 0.4
 
     #: fields added after runs were recorded without them, with the value those runs had: not

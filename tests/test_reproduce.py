@@ -216,3 +216,31 @@ def test_write_reproduction_refuses_a_folder_without_a_finished_summary(tmp_path
     for folder in (tmp_path, tmp_path / "missing"):
         with pytest.raises(MdrltError, match="not a finished `mdrlt reproduce` folder"):
             write_reproduction.command(folder)
+
+
+def test_running_time_sums_the_sittings_and_leaves_out_the_pauses(tmp_path, monkeypatch):
+    import os
+    import sys
+    from pathlib import Path
+
+    import pytest
+
+    from mdrlt.errors import MdrltError
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import running_time
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "r"
+    experiments.reproduce([load_contour("H"), load_contour("K")], out, methods=("ntb", "sfp"),
+                          trials=1, config=SMALL, profile="quick", workers=1, quiet=True)
+    # as if H ran 100-160 s, a stop, then K 1000-1030 s and the summary at 1040 s
+    for name, t in (("H", 160), ("K", 1030)):
+        for p in (out / "contours" / name).rglob("*"):
+            os.utime(p, (t, t))
+    for p in out.glob("*.*"):  # the tables, figures and summary.json
+        os.utime(p, (1040, 1040))
+    got = running_time.sittings(out, [100.0, 1000.0])
+    assert [s["seconds"] for s in got["sittings"]] == [60.0, 40.0]
+    assert [s["results"] for s in got["sittings"]] == [2, 2]
+    assert got["running_s"] == 100.0 and got["span_s"] == 940.0 and got["finished"]
+    with pytest.raises(MdrltError, match="predates the first start"):
+        running_time.sittings(out, [500.0])
