@@ -210,8 +210,8 @@ def recorded_regrasp_s(settings: dict) -> float:
 
 @dataclass(frozen=True)
 class ContourJob:
-    """A reproduction's methods on one contour (a pool worker runs one of them at a time:
-    `_units`); the profile's sizes travel with it (a worker need not know its name)."""
+    """Every method of one contour, in one process (a reproduction's unit of parallel work);
+    the profile's sizes travel with it (a worker need not know its name)."""
 
     contour: Contour
     methods: tuple

@@ -8,7 +8,7 @@ import numpy as np
 from PIL import Image
 
 from mdrlt import experiments
-from mdrlt.contours import Contour, load_contour
+from mdrlt.contours import load_contour
 from mdrlt.search import multipoint
 from tests.test_search import SMALL, TINY
 
@@ -244,22 +244,3 @@ def test_running_time_sums_the_sittings_and_leaves_out_the_pauses(tmp_path, monk
     assert got["running_s"] == 100.0 and got["span_s"] == 940.0 and got["finished"]
     with pytest.raises(MdrltError, match="predates the first start"):
         running_time.sittings(out, [500.0])
-
-
-def test_the_pool_starts_every_ntb_first_then_the_longest_methods(tmp_path):
-    """Each contour's NTB (its order search) before its other methods; MDRLT-2 without joint
-    areas is left to be copied from MDRLT-1."""
-    line = Contour("line", np.array([[40.0, 100.0], [40.0, 0.0]]), closed=False)
-    contours = [load_contour("H"), line]  # with joint areas, and one segment without
-    jobs = [experiments.ContourJob(c, experiments.METHODS, tmp_path, 2, 0, TINY, 2, SMALL)
-            for c in contours]
-    units, needs = experiments._units(jobs)
-    names = [(j.contour.name, m) for j, m in units]
-    assert [m for _, m in names[:2]] == ["ntb", "ntb"]
-    assert all(m != "ntb" for _, m in names[2:])
-    work = [experiments._work(j, m) for j, m in units[2:]]
-    assert work == sorted(work, reverse=True)
-    for (name, m), need in zip(names, needs):
-        assert need == ([] if m == "ntb" else [names.index((name, "ntb"))])
-    assert ("H", "mdrlt2") in names and ("line", "mdrlt1") in names
-    assert ("line", "mdrlt2") not in names
