@@ -522,9 +522,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--seed", type=int, default=0)
     rp.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES))
     rp.add_argument("--workers", type=int,
-                    help="processes (default: the cores); with several contours they share out "
-                         "the contours' methods, the longest first, with the same results "
-                         "as one")
+                    help="processes (default: the cores); with several contours each runs "
+                         "whole contours, the longest first, with the same results as one")
     rp.add_argument("--executor", default="local", choices=["local", "ray"])
     rp.add_argument("--ray-address", help="an existing Ray cluster (default: start one here)")
     rp.add_argument("--out", required=True, type=_path,

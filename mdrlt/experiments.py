@@ -227,22 +227,14 @@ class ContourJob:
 def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address=None,
                 quiet: bool = False, bars: bool = True) -> dict[str, dict]:
     """{method: result} of the job's contour (resuming); `bars`: the searches' progress bars."""
-    return {m: _run_one(job, m, workers, executor, ray_address, quiet, bars)
-            for m in job.methods}
-
-
-def _run_one(job: ContourJob, method: str, workers=1, executor: str = "local", ray_address=None,
-             quiet: bool = False, bars: bool = True) -> dict:
-    if not quiet:
-        print(f"[reproduce] {job.contour.name} {LABELS[method]}", flush=True)
-    return run_method(job.contour, method, job.out, job.trials, job.seed, job.search,
-                      job.candidates, workers, executor, ray_address, job.config,
-                      quiet or not bars, job.reuse)
-
-
-def _run_unit(unit: tuple[ContourJob, str], quiet: bool = False) -> dict:
-    """One method of one contour in a pool worker (its line, no progress bars)."""
-    return _run_one(*unit, quiet=quiet, bars=False)
+    out = {}
+    for m in job.methods:
+        if not quiet:
+            print(f"[reproduce] {job.contour.name} {LABELS[m]}", flush=True)
+        out[m] = run_method(job.contour, m, job.out, job.trials, job.seed, job.search,
+                            job.candidates, workers, executor, ray_address, job.config,
+                            quiet or not bars, job.reuse)
+    return out
 
 
 def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
@@ -258,27 +250,13 @@ def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
                        trained=kind != "candidates")
 
 
-def _work(job: ContourJob, method: str) -> float:
-    """A method's expected work on the job's contour, to start the longest first: its episodes
-    plus its training steps at 45 per episode (a 500-step batch of a segment task holds about
-    11 episodes)."""
-    c = reproduce_cost(job.contour, method, job.trials, job.candidates, job.search,
-                       _settings(job.out, job.contour.name, job.reuse), job.reuse)
-    return c["episodes"] + c["steps"] / 45
-
-
-def _units(jobs: list[ContourJob]) -> tuple[list[tuple[ContourJob, str]], list[list[int]]]:
-    """The pool's work: (contour job, method) units and the units each waits for. Every
-    contour's NTB comes first (it runs the cutting-order search that the contour's other
-    methods read from the cache), the longest first, then every other method, the longest
-    first; MDRLT-2 without joint areas is MDRLT-1's copy, made afterwards."""
-    ntb = sorted(jobs, key=lambda j: _work(j, "ntb"), reverse=True)
-    rest = sorted(((j, m) for j in jobs for m in j.methods if m != "ntb"
-                   and not (m == "mdrlt2" and not has_joint_areas(j.contour))),
-                  key=lambda u: _work(*u), reverse=True)
-    units = [(j, "ntb") for j in ntb] + rest
-    first = {j.contour.name: i for i, j in enumerate(ntb)}
-    return units, [[] if m == "ntb" else [first[j.contour.name]] for j, m in units]
+def _work(job: ContourJob) -> float:
+    """A contour's expected work, to start the longest first: its episodes plus its training
+    steps at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
+    mine = _settings(job.out, job.contour.name, job.reuse)
+    costs = [reproduce_cost(job.contour, m, job.trials, job.candidates, job.search, mine,
+                            job.reuse) for m in job.methods]
+    return sum(c["episodes"] + c["steps"] / 45 for c in costs)
 
 
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
@@ -288,9 +266,8 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     """Run everything (resuming) and write the tables and figures; returns the summary.
     A contour's folder holding other settings is refused before any work, unless
     `overwrite` (then it starts over). With several local workers and at least as many
-    contours, the workers share out the contours' methods, the longest first, each contour's
-    NTB (its cutting-order search) before its other methods (every method is seeded on its
-    own, so the results are those of one process); otherwise the contours run one by one,
+    contours, each worker runs whole contours, the longest first (every contour is seeded on
+    its own, so the results are those of one process); otherwise the contours run one by one,
     each search's jobs spread over the workers (or Ray). A result that one of the `reuse`
     reproduction folders holds, made with settings that differ only in what its method
     ignores, is copied instead of run (`reused`)."""
@@ -308,11 +285,12 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
             for c in contours]
     pool = workers or default_workers()
     if executor == "local" and 1 < pool <= len(jobs):
-        units, needs = _units(jobs)
-        run_jobs(partial(_run_unit, quiet=quiet), units, workers=pool, needs=needs,
-                 desc="reproduce: methods", quiet=quiet)
-        # every unit's result is on disk now: read back (and MDRLT-2's copies made) here
-        results = {j.contour.name: run_contour(j, quiet=True) for j in jobs}
+        first = sorted(jobs, key=_work, reverse=True)
+        # in a worker: each method's line, but no progress bars
+        done = dict(zip((j.contour.name for j in first), run_jobs(
+            partial(run_contour, quiet=quiet, bars=False), first, workers=pool,
+            desc="reproduce: contours", quiet=quiet)))
+        results = {c.name: done[c.name] for c in contours}
     else:
         results = {j.contour.name: run_contour(j, workers, executor, ray_address, quiet)
                    for j in jobs}

@@ -55,22 +55,3 @@ def test_a_failed_job_stops_the_jobs_in_flight_instead_of_leaving_them_to_run(tm
     else:
         pytest.fail("the job in flight is still running")
     assert executors.run_jobs(burn, [0.1, 0.1], workers=2, quiet=True) == [0.1, 0.1]  # a new pool
-
-
-def span(seconds: float) -> tuple[float, float]:
-    """Spin for `seconds`; returns when it started and ended (wall clock)."""
-    t = time.time()
-    burn(seconds)
-    return t, time.time()
-
-
-@pytest.mark.parametrize("workers", [1, 2])
-def test_a_job_starts_only_after_the_jobs_it_needs(workers):
-    jobs, needs = [0.4, 0.1, 0.1], [[], [0], []]  # job 1 waits for job 0; job 2 for nothing
-    (s0, e0), (s1, _), (s2, _) = executors.run_jobs(span, jobs, workers=workers, quiet=True,
-                                                    needs=needs)
-    assert s1 >= e0
-    if workers == 2:
-        assert s2 < e0  # the free worker took the next job it could start
-    with pytest.raises(executors.MdrltError, match="need each other"):
-        executors.run_jobs(span, [0.1, 0.1], workers=workers, quiet=True, needs=[[1], [0]])

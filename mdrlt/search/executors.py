@@ -7,7 +7,7 @@ import atexit
 import multiprocessing
 import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable, Sequence
 
 from tqdm.auto import tqdm
@@ -74,69 +74,34 @@ def default_workers() -> int:
 
 
 def run_jobs(fn: Callable, jobs: Sequence, executor: str = "local", workers: int | None = None,
-             ray_address: str | None = None, desc: str = "", quiet: bool = False,
-             needs: Sequence[Sequence[int]] | None = None) -> list:
+             ray_address: str | None = None, desc: str = "", quiet: bool = False) -> list:
     """fn(job) for every job, results in job order. `workers` processes (default: the cores);
-    one worker runs the jobs in this process. `needs[i]`: the indices of the jobs that job i
-    waits for (not on Ray); a free worker then takes the first job in list order whose needs
-    are done, so list the jobs in the order they should start."""
+    one worker runs the jobs in this process."""
     workers = workers or default_workers()
     if executor not in EXECUTORS:
         raise MdrltError(f"unknown executor {executor!r}; choose from {', '.join(EXECUTORS)}")
-    if needs is not None and executor == "ray":
-        raise MdrltError("jobs that wait for others run on the local pool, not on Ray")
-    needs = [set(n) for n in needs] if needs is not None else [set() for _ in jobs]
     bar = tqdm(total=len(jobs), desc=desc, disable=quiet or not jobs, unit="job")
     results: list = [None] * len(jobs)
     try:
         if executor == "ray":
             _run_ray(fn, jobs, workers, ray_address, results, bar)
         elif workers == 1 or len(jobs) <= 1:
-            for i in _in_order(needs):
-                results[i] = fn(jobs[i])
+            for i, job in enumerate(jobs):
+                results[i] = fn(job)
                 bar.update()
         else:
-            _run_pool(fn, jobs, workers, needs, results, bar)
+            pool = _pool(workers)
+            futures = {pool.submit(_timed, fn, job): i for i, job in enumerate(jobs)}
+            try:
+                for fut in as_completed(futures):
+                    results[futures[fut]] = _collect(fut.result())
+                    bar.update()
+            except BaseException:  # stopped, or a job failed: end the jobs in flight too
+                _kill_pool(workers)
+                raise
     finally:
         bar.close()
     return results
-
-
-def _in_order(needs: list[set[int]]) -> list[int]:
-    """The job indices in list order, each after the jobs it needs."""
-    done: set[int] = set()
-    order: list[int] = []
-    while len(order) < len(needs):
-        i = next((i for i in range(len(needs)) if i not in done and needs[i] <= done), None)
-        if i is None:
-            raise MdrltError("jobs that need each other (or a job that is not there)")
-        done.add(i)
-        order.append(i)
-    return order
-
-
-def _run_pool(fn, jobs, workers, needs, results, bar):
-    """At most `workers` jobs in flight, each started as soon as a worker is free and the
-    jobs it needs are done (the first such in list order)."""
-    _in_order(needs)  # refuse impossible needs before any work
-    pool, waiting, done, running = _pool(workers), list(range(len(jobs))), set(), {}
-    try:
-        while waiting or running:
-            while len(running) < workers:
-                i = next((i for i in waiting if needs[i] <= done), None)
-                if i is None:
-                    break
-                waiting.remove(i)
-                running[pool.submit(_timed, fn, jobs[i])] = i
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                i = running.pop(fut)
-                results[i] = _collect(fut.result())
-                done.add(i)
-                bar.update()
-    except BaseException:  # stopped, or a job failed: end the jobs in flight too
-        _kill_pool(workers)
-        raise
 
 
 def _run_ray(fn, jobs, workers, address, results, bar):
