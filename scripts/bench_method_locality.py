@@ -23,12 +23,12 @@ from pathlib import Path
 from shapes import cli
 
 from mdrlt.config import Config
+from mdrlt.errors import MdrltError
 from mdrlt.experiments import method_path, resolve_contours, run_method
 from mdrlt.registry import BASELINE_CANDIDATES, DEFAULT_PROFILE, METHODS, PROFILES
 
 
-def run(contour_spec: str, methods: list[str], out: Path, trials: int) -> None:
-    contour = resolve_contours([contour_spec])[0]
+def run(contour, methods: list[str], out: Path, trials: int) -> None:
     for m in methods:
         run_method(contour, m, out, trials, 0, PROFILES[DEFAULT_PROFILE],
                    BASELINE_CANDIDATES[DEFAULT_PROFILE], 1, "local", None, Config(), True)
@@ -41,19 +41,30 @@ def main():
                     choices=METHODS)
     ap.add_argument("--mode", choices=["together", "apart"], required=True)
     ap.add_argument("--trials", type=int, default=10)
-    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--out", type=Path, required=True, help="a new folder")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.trials < 1:
+        raise MdrltError(f"--trials {args.trials}: at least 1")
+    contour = resolve_contours([args.contour])[0]
+    if not args.child and args.out.exists() and any(args.out.iterdir()):
+        # a finished result would be resumed, and its seconds would be an earlier run's
+        raise MdrltError(f"--out {args.out}: not empty; give a new folder")
     if args.mode == "together":
-        run(args.contour, args.methods, args.out, args.trials)
+        run(contour, args.methods, args.out, args.trials)
     else:
         for m in args.methods:
-            subprocess.run([sys.executable, __file__, "--contour", args.contour, "--methods", m,
-                            "--mode", "together", "--trials", str(args.trials),
-                            "--out", str(args.out)], check=True, stdout=subprocess.DEVNULL)
-    name = resolve_contours([args.contour])[0].name
-    cpu = {m: json.loads(method_path(args.out, name, m).read_text())["cpu_s"]
+            rc = subprocess.run([sys.executable, __file__, "--contour", args.contour,
+                                 "--methods", m, "--mode", "together", "--child",
+                                 "--trials", str(args.trials), "--out", str(args.out)],
+                                stdout=subprocess.DEVNULL).returncode
+            if rc:  # the child printed its one-line error
+                sys.exit(rc)
+    if args.child:
+        return
+    cpu = {m: json.loads(method_path(args.out, contour.name, m).read_text())["cpu_s"]
            for m in args.methods}
-    print(json.dumps(dict(contour=name, mode=args.mode, cpu_s=cpu,
+    print(json.dumps(dict(contour=contour.name, mode=args.mode, cpu_s=cpu,
                           total_cpu_s=round(sum(cpu.values()), 1))))
 
 
