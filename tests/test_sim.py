@@ -139,3 +139,47 @@ def test_instability_is_flagged_not_raised():
     sim.data.qvel[:] = 1e12
     sim.step(3)
     assert sim.unstable
+
+
+def _material_under_reference(cut, xpos, blade, reach):
+    """Brute force: every usable triangle containing the blade in plan view, the top-most one
+    within reach, its rest point (barycentric coordinates by a 2 x 2 solve)."""
+    ok = cut.intact | (cut.cut_at >= cut.clock - cut.recent_steps)
+    best = None
+    for e in np.flatnonzero(ok):
+        tri = xpos[cut.mesh.elem[e]]
+        a = np.column_stack([tri[1, :2] - tri[0, :2], tri[2, :2] - tri[0, :2]])
+        if abs(np.linalg.det(a)) < 1e-14:
+            continue
+        l12 = np.linalg.solve(a, blade[:2] - tri[0, :2])
+        lam = np.r_[1 - l12.sum(), l12]
+        z = lam @ tri[:, 2]
+        if lam.min() >= -1e-9 and z >= blade[2] - reach and (best is None or z > best[0]):
+            best = (z, lam @ cut.mesh.rest_mm[cut.mesh.elem[e]])
+    return None if best is None else best[1]
+
+
+def test_material_under_the_blade_is_the_top_most_triangle():
+    sim = CuttingSim(SMALL)
+    sim.settle()
+    cut, rng = sim.cut, np.random.default_rng(0)
+    x = sim.vertex_positions_mm() / 1000.0
+    folded = x.copy()  # the right half folded over the left, 5 mm above it
+    right = sim.mesh.rest_mm[:, 0] > 50
+    folded[right, 0] = 0.1 - folded[right, 0]
+    folded[right, 2] += 0.005
+    cut.remove(np.arange(0, sim.mesh.n_elem, 7))  # some triangles cut (not counted)
+    for xpos in (x, folded, x + rng.normal(0, 5e-4, x.shape)):
+        hits = 0
+        for blade_mm in rng.uniform(-10, 110, (60, 2)):
+            blade = np.r_[blade_mm / 1000.0, 0.0]
+            got = cut.material_under(xpos, blade, 0.02)
+            want = _material_under_reference(cut, xpos, blade, 0.02)
+            assert (got is None) == (want is None)
+            if want is not None:
+                hits += 1
+                np.testing.assert_allclose(got, want, atol=1e-9)
+        assert hits > 20
+    # on the fold the upper (right) half is what the blade meets
+    got = cut.material_under(folded, np.array([0.03, 0.05, 0.0]), 0.02)
+    assert got is not None and got[0] > 50

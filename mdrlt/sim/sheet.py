@@ -94,8 +94,7 @@ class SheetCut:
         self._stiff0 = self._stiff.copy()
         self._matid0 = model.flex_matid.copy()
         self._cut_mat = model.material("cut").id
-        e = mesh.elem
-        self._e0, self._e1, self._e2 = e[:, 0], e[:, 1], e[:, 2]
+        self._elem_t = np.ascontiguousarray(mesh.elem.T)  #: (3, E) corner vertex indices
         self.reset()
 
     def reset(self, stiffness_scale: float = 1.0):
@@ -127,13 +126,15 @@ class SheetCut:
         the nearest triangle edge within `capture_m`.
         """
         ok = self.intact | (self.cut_at >= self.clock - self.recent_steps)
-        p0, p1, p2 = xpos_m[self._e0], xpos_m[self._e1], xpos_m[self._e2]
-        v0, v1 = p1[:, :2] - p0[:, :2], p2[:, :2] - p0[:, :2]
-        v2 = blade_m[:2] - p0[:, :2]
-        den = v0[:, 0] * v1[:, 1] - v1[:, 0] * v0[:, 1]
+        # plan-view corners as contiguous (3, E) rows: one 1-D gather per axis
+        xs, ys = xpos_m[:, 0].take(self._elem_t), xpos_m[:, 1].take(self._elem_t)
+        x0, y0 = xs[0], ys[0]
+        v0x, v0y, v1x, v1y = xs[1] - x0, ys[1] - y0, xs[2] - x0, ys[2] - y0
+        v2x, v2y = blade_m[0] - x0, blade_m[1] - y0
+        den = v0x * v1y - v1x * v0y
         with np.errstate(divide="ignore", invalid="ignore"):
-            l1 = (v2[:, 0] * v1[:, 1] - v1[:, 0] * v2[:, 1]) / den
-            l2 = (v0[:, 0] * v2[:, 1] - v2[:, 0] * v0[:, 1]) / den
+            l1 = (v2x * v1y - v1x * v2y) / den
+            l2 = (v0x * v2y - v2x * v0y) / den
         l0 = 1.0 - l1 - l2
         eps = 1e-9
         inside = ok & (np.abs(den) > 1e-14) & (l0 >= -eps) & (l1 >= -eps) & (l2 >= -eps)
