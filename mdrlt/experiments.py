@@ -5,7 +5,8 @@ Output directory: `contours/<name>/<method>.json` (each method's trials, its sec
 and its CPU seconds `cpu_s`, of this process and its workers; written when done, so rerunning
 resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search runs),
 `contours/<name>/settings.json` (what produced them: a rerun with other settings is refused,
-see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`.
+see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`; in a
+pooled run, `contours/<name>/.<method>.lock` while a worker runs a learned method.
 On a contour without joint areas MDRLT-2 has no fixed pin and is MDRLT-1: its file repeats
 MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own. A result taken
 from another reproduction (`reuse`) names it in `reused_from`; a search that took its trained
@@ -30,11 +31,11 @@ from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, spl
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
-                            IGNORES, LABELS, METHODS, PROFILES, SearchProfile, method_cost,
-                            search_profile)
+                            IGNORES, LABELS, LEARNED, METHODS, PROFILES, SearchProfile,
+                            method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
-from mdrlt.rundir import (SETTINGS, claim, contour_settings, differences, finished, record,
-                          write_json)
+from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, differences, finished,
+                          lock, locked, record, unlock, write_json)
 
 
 def resolve_contours(specs: list[str]) -> list[Contour]:
@@ -225,16 +226,99 @@ class ContourJob:
 
 
 def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address=None,
-                quiet: bool = False, bars: bool = True) -> dict[str, dict]:
-    """{method: result} of the job's contour (resuming); `bars`: the searches' progress bars."""
-    out = {}
+                quiet: bool = False, bars: bool = True, shared: bool = False,
+                poll_s: float = 5.0) -> dict[str, dict]:
+    """{method: result} of the job's contour (resuming); `bars`: the searches' progress bars.
+    `shared`: other workers of a pooled run may help (`help_contours`), so each learned method
+    is locked before it starts, and one that a helper holds is waited for instead."""
+    out, helped = {}, []
     for m in job.methods:
+        path = method_path(job.out, job.contour.name, m)
+        if shared and _helpable(job, m) and finished(path) is None and not lock(path):
+            helped.append(m)
+            continue
+        if m == "mdrlt2" and "mdrlt1" in helped:  # no joint areas: it repeats MDRLT-1's
+            helped.remove("mdrlt1")
+            out["mdrlt1"] = _wait_for(job, "mdrlt1", quiet, poll_s)
         if not quiet:
             print(f"[reproduce] {job.contour.name} {LABELS[m]}", flush=True)
-        out[m] = run_method(job.contour, m, job.out, job.trials, job.seed, job.search,
-                            job.candidates, workers, executor, ray_address, job.config,
-                            quiet or not bars, job.reuse)
-    return out
+        try:
+            out[m] = _run(job, m, workers, executor, ray_address, quiet or not bars)
+        finally:
+            if shared:
+                unlock(path)
+    for m in helped:
+        out[m] = _wait_for(job, m, quiet, poll_s)
+    return {m: out[m] for m in job.methods}
+
+
+def _run(job: ContourJob, method: str, workers=1, executor: str = "local", ray_address=None,
+         quiet: bool = True) -> dict:
+    return run_method(job.contour, method, job.out, job.trials, job.seed, job.search,
+                      job.candidates, workers, executor, ray_address, job.config, quiet,
+                      job.reuse)
+
+
+def _helpable(job: ContourJob, method: str) -> bool:
+    """Whether another worker may run this method of the job's contour: a learned method with
+    a search of its own (not MDRLT-2 repeating MDRLT-1's)."""
+    return method in LEARNED and not (method == "mdrlt2" and not has_joint_areas(job.contour))
+
+
+def _wait_for(job: ContourJob, method: str, quiet: bool, poll_s: float) -> dict:
+    """The result of a method that another worker runs (a failed worker stops the run)."""
+    path = method_path(job.out, job.contour.name, method)
+    if not quiet and finished(path) is None:
+        print(f"[reproduce] {job.contour.name} {LABELS[method]}: waiting for the worker "
+              "that runs it", flush=True)
+    while (res := finished(path)) is None:
+        time.sleep(poll_s)
+    return res
+
+
+@dataclass(frozen=True)
+class HelpJob:
+    """An idle worker's part of a pooled reproduction (`help_contours`)."""
+
+    jobs: tuple  #: the run's ContourJobs
+
+
+def help_contours(jobs, quiet: bool = False, poll_s: float = 5.0) -> list[tuple[str, str]]:
+    """What an idle worker does at the end of a pooled reproduction: it runs the learned
+    methods that no worker has started, of contours that others own, the longest first, each
+    once its contour's NTB has chosen the cutting order; it returns the (contour, method) it
+    ran when every such method has been started."""
+    ran = []
+    while True:
+        todo = [(j, m) for j in jobs for m in j.methods if _helpable(j, m)
+                and not locked(p := method_path(j.out, j.contour.name, m))
+                and finished(p) is None]
+        if not todo:
+            return ran
+        ready = [(j, m) for j, m in todo
+                 if finished(method_path(j.out, j.contour.name, "ntb")) is not None]
+        for j, m in sorted(ready, key=lambda t: _method_work(*t), reverse=True):
+            path = method_path(j.out, j.contour.name, m)
+            if lock(path):
+                try:
+                    if not quiet:
+                        print(f"[reproduce] {j.contour.name} {LABELS[m]} (an idle worker)",
+                              flush=True)
+                    _run(j, m)
+                    ran.append((j.contour.name, m))
+                finally:
+                    unlock(path)
+                break
+        else:
+            time.sleep(poll_s)
+
+
+def _pool_unit(unit, quiet: bool = False):
+    """A pooled reproduction's unit of work in a worker: a whole contour (no progress bars),
+    or an idle worker's help."""
+    if isinstance(unit, HelpJob):
+        return help_contours(unit.jobs, quiet)
+    return run_contour(unit, quiet=quiet, bars=False, shared=True)
 
 
 def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
@@ -250,13 +334,17 @@ def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
                        trained=kind != "candidates")
 
 
+def _method_work(job: ContourJob, method: str) -> float:
+    """A method's expected work on the job's contour: its episodes plus its training steps
+    at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
+    c = reproduce_cost(job.contour, method, job.trials, job.candidates, job.search,
+                       _settings(job.out, job.contour.name, job.reuse), job.reuse)
+    return c["episodes"] + c["steps"] / 45
+
+
 def _work(job: ContourJob) -> float:
-    """A contour's expected work, to start the longest first: its episodes plus its training
-    steps at 45 per episode (a 500-step batch of a segment task holds about 11 episodes)."""
-    mine = _settings(job.out, job.contour.name, job.reuse)
-    costs = [reproduce_cost(job.contour, m, job.trials, job.candidates, job.search, mine,
-                            job.reuse) for m in job.methods]
-    return sum(c["episodes"] + c["steps"] / 45 for c in costs)
+    """A contour's expected work, to start the longest first."""
+    return sum(_method_work(job, m) for m in job.methods)
 
 
 def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 10,
@@ -266,8 +354,10 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     """Run everything (resuming) and write the tables and figures; returns the summary.
     A contour's folder holding other settings is refused before any work, unless
     `overwrite` (then it starts over). With several local workers and at least as many
-    contours, each worker runs whole contours, the longest first (every contour is seeded on
-    its own, so the results are those of one process); otherwise the contours run one by one,
+    contours, each worker runs whole contours, the longest first, and a worker that finds
+    none left runs the learned methods that the others have not started (every method is
+    seeded on its own, so the results are those of one process); otherwise the contours run
+    one by one,
     each search's jobs spread over the workers (or Ray). A result that one of the `reuse`
     reproduction folders holds, made with settings that differ only in what its method
     ignores, is copied instead of run (`reused`)."""
@@ -286,11 +376,14 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     pool = workers or default_workers()
     if executor == "local" and 1 < pool <= len(jobs):
         first = sorted(jobs, key=_work, reverse=True)
-        # in a worker: each method's line, but no progress bars
-        done = dict(zip((j.contour.name for j in first), run_jobs(
-            partial(run_contour, quiet=quiet, bars=False), first, workers=pool,
-            desc="reproduce: contours", quiet=quiet)))
-        results = {c.name: done[c.name] for c in contours}
+        for j in first:
+            clear_locks(j.out / "contours" / j.contour.name)
+        # after the contours, each worker that finds none left helps the others (HelpJob)
+        units = [*first, *[HelpJob(tuple(first))] * (pool - 1)]
+        done = run_jobs(partial(_pool_unit, quiet=quiet), units, workers=pool,
+                        desc="reproduce: contours", quiet=quiet)
+        results = {j.contour.name: r for j, r in zip(first, done)}
+        results = {c.name: results[c.name] for c in contours}
     else:
         results = {j.contour.name: run_contour(j, workers, executor, ray_address, quiet)
                    for j in jobs}

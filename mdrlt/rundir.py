@@ -62,6 +62,39 @@ def finished(path: Path) -> dict | None:
 
 
 # ---------------------------------------------------------------- output paths
+def _lock_file(result: Path) -> Path:
+    return result.with_name(f".{result.stem}.lock")
+
+
+def lock(result: Path) -> bool:
+    """Take the job whose result is `result` for this process, so that no other process of
+    the run starts it too; False if one holds it. A lock outlives a stopped run: a run clears
+    its folders' locks before it starts (`clear_locks`)."""
+    path = _lock_file(result)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        return False
+    with os.fdopen(fd, "w") as f:
+        f.write(f"{os.getpid()}\n")
+    return True
+
+
+def locked(result: Path) -> bool:
+    return _lock_file(result).exists()
+
+
+def unlock(result: Path):
+    _lock_file(result).unlink(missing_ok=True)
+
+
+def clear_locks(folder: Path):
+    """Remove the locks a stopped run left in `folder` (`lock`)."""
+    for path in Path(folder).glob(".*.lock"):
+        path.unlink(missing_ok=True)
+
+
 def check_path(path, what: str) -> Path:
     """`path` if the system can look it up (it need not exist); else MdrltError naming why
     not: a name too long, a loop of links, a folder we may not search."""

@@ -3,6 +3,7 @@
 import csv
 import json
 import time
+from dataclasses import replace
 
 import numpy as np
 from PIL import Image
@@ -61,6 +62,51 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
     for f in (tmp_path / "pooled" / "contours").glob("*/*.json"):
         if f.name != "settings.json":  # timed in the worker that ran it
             assert json.loads(f.read_text())["cpu_s"] > 0, f
+
+
+def _tiny_job(out, contour, methods, monkeypatch, tmp_path):
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    return experiments.ContourJob(contour, methods, out, 2, 0, TINY, 2, SMALL)
+
+
+def test_an_idle_worker_runs_the_learned_methods_that_no_worker_started(tmp_path, monkeypatch):
+    methods = ("ntb", "sfp", "sdrlt", "mdrlt1")
+    job = _tiny_job(tmp_path / "shared", load_contour("H"), methods, monkeypatch, tmp_path)
+    ref = experiments.run_contour(replace(job, out=tmp_path / "one"), quiet=True)
+    experiments._run(job, "ntb")  # the owner has chosen the cutting order
+    ran = experiments.help_contours([job], quiet=True, poll_s=0.01)
+    assert sorted(ran) == [("H", "mdrlt1"), ("H", "sdrlt")]  # learned methods only
+    assert not experiments.method_path(job.out, "H", "sfp").exists()
+    got = experiments.run_contour(job, quiet=True, shared=True)  # runs SFP, takes the rest
+    for m in methods:
+        assert got[m]["trials"] == ref[m]["trials"], m
+    assert not list((job.out / "contours" / "H").glob(".*.lock"))
+    assert experiments.help_contours([job], quiet=True) == []  # nothing left to start
+
+
+def test_the_owner_waits_for_a_method_that_a_helper_runs(tmp_path, monkeypatch):
+    import threading
+    from mdrlt.rundir import clear_locks, lock, write_json
+    job = _tiny_job(tmp_path / "shared", load_contour("H"), ("ntb", "sdrlt"), monkeypatch,
+                    tmp_path)
+    path = experiments.method_path(job.out, "H", "sdrlt")
+    assert lock(path) and not lock(path)  # a helper holds SDRLT
+    got = {}
+    owner = threading.Thread(target=lambda: got.update(
+        experiments.run_contour(job, quiet=True, shared=True, poll_s=0.02)))
+    owner.start()
+    while not experiments.method_path(job.out, "H", "ntb").exists():
+        time.sleep(0.05)
+    time.sleep(0.3)
+    assert owner.is_alive()  # NTB done, waiting for SDRLT
+    write_json(path, {"method": "sdrlt", "trials": ["the helper's"]})
+    owner.join(30)
+    assert got["sdrlt"]["trials"] == ["the helper's"] and "ntb" in got
+    assert not experiments.search_path(job.out, "H", "sdrlt").exists()  # not run twice
+    clear_locks(path.parent)  # what a stopped run leaves, the next clears
+    assert lock(path)
 
 
 def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch):
