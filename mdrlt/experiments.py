@@ -381,7 +381,7 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
         # after the contours, each worker that finds none left helps the others (HelpJob)
         units = [*first, *[HelpJob(tuple(first))] * (pool - 1)]
         done = run_jobs(partial(_pool_unit, quiet=quiet), units, workers=pool,
-                        desc="reproduce: contours", quiet=quiet)
+                        desc="reproduce: contours, then helpers", quiet=quiet)
         results = {j.contour.name: r for j, r in zip(first, done)}
         results = {c.name: results[c.name] for c in contours}
     else:
