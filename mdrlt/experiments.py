@@ -211,8 +211,9 @@ def recorded_regrasp_s(settings: dict) -> float:
 
 @dataclass(frozen=True)
 class ContourJob:
-    """Every method of one contour, in one process (a reproduction's unit of parallel work);
-    the profile's sizes travel with it (a worker need not know its name)."""
+    """Every method of one contour (a reproduction's unit of parallel work; in a pool, an idle
+    worker may take some of its learned methods: `help_contours`); the profile's sizes travel
+    with it (a worker need not know its name)."""
 
     contour: Contour
     methods: tuple
@@ -237,7 +238,7 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
         if shared and _helpable(job, m) and finished(path) is None and not lock(path):
             helped.append(m)
             continue
-        if m == "mdrlt2" and "mdrlt1" in helped:  # no joint areas: it repeats MDRLT-1's
+        if _repeats_mdrlt1(job, m) and "mdrlt1" in helped:
             helped.remove("mdrlt1")
             out["mdrlt1"] = _wait_for(job, "mdrlt1", quiet, poll_s)
         if not quiet:
@@ -259,10 +260,15 @@ def _run(job: ContourJob, method: str, workers=1, executor: str = "local", ray_a
                       job.reuse)
 
 
+def _repeats_mdrlt1(job: ContourJob, method: str) -> bool:
+    """MDRLT-2 on a contour without joint areas: MDRLT-1's results (`run_method`)."""
+    return method == "mdrlt2" and not has_joint_areas(job.contour)
+
+
 def _helpable(job: ContourJob, method: str) -> bool:
     """Whether another worker may run this method of the job's contour: a learned method with
-    a search of its own (not MDRLT-2 repeating MDRLT-1's)."""
-    return method in LEARNED and not (method == "mdrlt2" and not has_joint_areas(job.contour))
+    a search of its own."""
+    return method in LEARNED and not _repeats_mdrlt1(job, method)
 
 
 def _wait_for(job: ContourJob, method: str, quiet: bool, poll_s: float) -> dict:
@@ -357,10 +363,9 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     contours, each worker runs whole contours, the longest first, and a worker that finds
     none left runs the learned methods that the others have not started (every method is
     seeded on its own, so the results are those of one process); otherwise the contours run
-    one by one,
-    each search's jobs spread over the workers (or Ray). A result that one of the `reuse`
-    reproduction folders holds, made with settings that differ only in what its method
-    ignores, is copied instead of run (`reused`)."""
+    one by one, each search's jobs spread over the workers (or Ray). A result that one of the
+    `reuse` reproduction folders holds, made with settings that differ only in what its
+    method ignores, is copied instead of run (`reused`)."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MdrltError(f"unknown methods {unknown}; choose from {', '.join(METHODS)}")

@@ -86,25 +86,30 @@ def test_an_idle_worker_runs_the_learned_methods_that_no_worker_started(tmp_path
     assert experiments.help_contours([job], quiet=True) == []  # nothing left to start
 
 
-def test_the_owner_waits_for_a_method_that_a_helper_runs(tmp_path, monkeypatch):
+def test_the_owner_runs_on_and_waits_for_a_method_that_a_helper_runs(tmp_path, monkeypatch):
+    """A helper holds MDRLT-1: the contour's own worker runs MDRLT-2 meanwhile (H has joint
+    areas, so it has its own search), then waits for MDRLT-1's result instead of running it."""
     import threading
     from mdrlt.rundir import clear_locks, lock, write_json
-    job = _tiny_job(tmp_path / "shared", load_contour("H"), ("ntb", "sdrlt"), monkeypatch,
-                    tmp_path)
-    path = experiments.method_path(job.out, "H", "sdrlt")
-    assert lock(path) and not lock(path)  # a helper holds SDRLT
+    job = _tiny_job(tmp_path / "shared", load_contour("H"), ("ntb", "mdrlt1", "mdrlt2"),
+                    monkeypatch, tmp_path)
+    path = experiments.method_path(job.out, "H", "mdrlt1")
+    assert lock(path) and not lock(path)  # a helper holds MDRLT-1
     got = {}
     owner = threading.Thread(target=lambda: got.update(
         experiments.run_contour(job, quiet=True, shared=True, poll_s=0.02)))
     owner.start()
-    while not experiments.method_path(job.out, "H", "ntb").exists():
+    t0 = time.perf_counter()
+    while not experiments.method_path(job.out, "H", "mdrlt2").exists():
+        assert owner.is_alive() and time.perf_counter() - t0 < 600
         time.sleep(0.05)
     time.sleep(0.3)
-    assert owner.is_alive()  # NTB done, waiting for SDRLT
-    write_json(path, {"method": "sdrlt", "trials": ["the helper's"]})
+    assert owner.is_alive()  # MDRLT-2 done, waiting for MDRLT-1
+    write_json(path, {"method": "mdrlt1", "trials": ["the helper's"]})
     owner.join(30)
-    assert got["sdrlt"]["trials"] == ["the helper's"] and "ntb" in got
-    assert not experiments.search_path(job.out, "H", "sdrlt").exists()  # not run twice
+    assert got["mdrlt1"]["trials"] == ["the helper's"]
+    assert got["mdrlt2"]["fixed_pins"] and len(got["mdrlt2"]["trials"]) == 2
+    assert not experiments.search_path(job.out, "H", "mdrlt1").exists()  # not run twice
     clear_locks(path.parent)  # what a stopped run leaves, the next clears
     assert lock(path)
 
