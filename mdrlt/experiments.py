@@ -86,8 +86,7 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = method_path(out, contour.name, method)
     if (res := finished(path)) is not None or (res := reused(contour.name, method, out, reuse)):
         return res
-    if method == "mdrlt2" and not has_joint_areas(contour):
-        # no joint area, no fixed pin: MDRLT-2 is MDRLT-1 (the same draw, policies and trials)
+    if repeats_mdrlt1(contour, method):  # the same draw, policies and trials
         twin = run_method(contour, "mdrlt1", out, trials, seed, profile, candidates, workers,
                           executor, ray_address, config, quiet, reuse)
         res = {**twin, "method": method, "same_as": "mdrlt1", "wall_s": 0.0, "cpu_s": 0.0}
@@ -187,6 +186,11 @@ def has_joint_areas(contour: Contour) -> bool:
     return len(joint_points(contour, split_segments(contour))) > 0
 
 
+def repeats_mdrlt1(contour: Contour, method: str) -> bool:
+    """MDRLT-2 on a contour without joint areas: no fixed pin, so MDRLT-1's results."""
+    return method == "mdrlt2" and not has_joint_areas(contour)
+
+
 def _cpu_s() -> float:
     """CPU seconds of this process (all its threads) and of the jobs its workers ran."""
     return time.process_time() + worker_cpu_s()
@@ -238,7 +242,7 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
         if shared and _helpable(job, m) and finished(path) is None and not lock(path):
             helped.append(m)
             continue
-        if _repeats_mdrlt1(job, m) and "mdrlt1" in helped:
+        if repeats_mdrlt1(job.contour, m) and "mdrlt1" in helped:
             helped.remove("mdrlt1")
             out["mdrlt1"] = _wait_for(job, "mdrlt1", quiet, poll_s)
         if not quiet:
@@ -260,15 +264,10 @@ def _run(job: ContourJob, method: str, workers=1, executor: str = "local", ray_a
                       job.reuse)
 
 
-def _repeats_mdrlt1(job: ContourJob, method: str) -> bool:
-    """MDRLT-2 on a contour without joint areas: MDRLT-1's results (`run_method`)."""
-    return method == "mdrlt2" and not has_joint_areas(job.contour)
-
-
 def _helpable(job: ContourJob, method: str) -> bool:
     """Whether another worker may run this method of the job's contour: a learned method with
     a search of its own."""
-    return method in LEARNED and not _repeats_mdrlt1(job, method)
+    return method in LEARNED and not repeats_mdrlt1(job.contour, method)
 
 
 def _wait_for(job: ContourJob, method: str, quiet: bool, poll_s: float) -> dict:
@@ -334,7 +333,7 @@ def reproduce_cost(contour: Contour, method: str, trials: int, candidates: int,
     a result taken from one of the `reuse` folders; a search that takes its trained candidates
     from one trains nothing."""
     kind = reuse_kind(contour.name, method, settings, reuse)
-    if kind == "result" or (method == "mdrlt2" and not has_joint_areas(contour)):
+    if kind == "result" or repeats_mdrlt1(contour, method):
         return Counter()
     return method_cost(contour, method, trials, candidates, profile,
                        trained=kind != "candidates")
