@@ -18,14 +18,16 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
             sdrlt="one learned pinch point", mdrlt1="one learned pinch point per segment",
             mdrlt2="mdrlt1 plus fixed pins at the joints")
 #: settings a method's results do not depend on (dotted keys of a reproduction contour's
-#: `settings.json`): a method that holds at most one pinch point never regrasps
-#: (`reproduce --reuse` takes such results from a run that differs only there)
-IGNORES = {m: ("config.cut.regrasp_s",) for m in ("ntb", "sfp", "stp", "sdrlt")}
+#: `settings.json`): a method that holds at most one pinch point never regrasps, and never
+#: keeps one for a later stroke (`reproduce --reuse` takes such results from a run that
+#: differs only there)
+REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch")
+IGNORES = {m: REGRASP_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
-#: stroke, so they never regrasp (`reproduce --reuse` copies them and runs the evaluation
-#: phase and the trials)
-CANDIDATES_IGNORE = {m: ("config.cut.regrasp_s",) for m in ("mdrlt1", "mdrlt2")}
+#: stroke, so they never regrasp nor keep a pinch point of another stroke (`reproduce
+#: --reuse` copies them and runs the evaluation phase and the trials)
+CANDIDATES_IGNORE = {m: REGRASP_SETTINGS for m in ("mdrlt1", "mdrlt2")}
 DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9
@@ -109,9 +111,13 @@ class SearchProfile:
     #: 14 anchors it scores 10.4 offsets and picks the grid's best on 72,
     #: `scripts/base_search_replay.py`)
     base_search: str = "grid"
+    #: multi-point searches: every stroke after the first may also keep the previous stroke's
+    #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
+    #: more option of the evaluation phase beside the `max_combinations` bound
+    keep_pinch: bool = False
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
-                                                 "base_search": "grid"}
+                                                 "base_search": "grid", "keep_pinch": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -146,6 +152,17 @@ class SearchProfile:
         if self.policy == "shared" or self.finalists:
             per_stroke = min(per_stroke, self.finalists)
         return per_stroke * strokes
+
+    def combinations(self, per_stroke: int, n_segments: int) -> int:
+        """At most how many combinations a multi-point search's evaluation phase cuts with
+        `per_stroke` candidates for each of `n_segments` strokes (`bound_combinations`)."""
+        k = per_stroke
+        if k ** n_segments > self.max_combinations:
+            k = 1
+            while min(per_stroke, k + 1) ** n_segments <= self.max_combinations:
+                k += 1
+            k = min(per_stroke, k)
+        return k * (k + self.keep_pinch) ** (n_segments - 1)
 
     def candidates(self, method: str, n_segments: int) -> int:
         """Candidates drawn per stroke (SDRLT: one stroke, the whole contour)."""
@@ -223,7 +240,7 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         m = prof.candidates(method, n)
         policies = prof.policies_trained(method, n)
         scored = m * (1 if method == "sdrlt" else n)
-        combos = 0 if method == "sdrlt" else min(m ** n, prof.max_combinations)
+        combos = 0 if method == "sdrlt" else prof.combinations(m, n)
         base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
         if not trained:
             policies = scored = base = 0

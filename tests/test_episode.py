@@ -9,6 +9,7 @@ from mdrlt.config import Config, SheetConfig, TrialVariation
 from mdrlt.contours import get_testbed, load_contour, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.methods import choose_order, evaluate, run_baseline, select_pinch
+from mdrlt.plan import make_plan
 from mdrlt.policies import hold_still
 from mdrlt.sim.simulator import CuttingSim
 
@@ -120,3 +121,16 @@ def test_a_slow_regrasp_leaves_the_sheet_unheld_between_pinch_points():
     # 0, what runs recorded before the field existed had, is not recorded; the default 0.4 is
     assert "regrasp_s" not in instant.to_dict()["cut"] and slow.to_dict()["cut"]["regrasp_s"] == 0.5
     assert SMALL.cut.regrasp_s == 0.4 and SMALL.to_dict()["cut"]["regrasp_s"] == 0.4
+
+
+def test_a_kept_pinch_point_never_lets_go_between_strokes():
+    """Equal pinch points of consecutive strokes: no regrasp, so the regrasp time does not
+    change the cut (`keep_pinch`); different ones let go for `regrasp_s`."""
+    c = load_contour("H")
+    p, q = (50.0, 30.0), (30.0, 70.0)
+    def cut(pinches, regrasp):
+        cfg = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=regrasp)).nominal()
+        plan = make_plan(c, pinch_points=pinches)
+        return Episode(c, plan, cfg, seed=0, trial=0).run().symmetric_difference_mm2
+    assert cut([p, p], 0.4) == cut([p, p], 0.0)
+    assert cut([p, q], 0.4) != cut([p, q], 0.0)

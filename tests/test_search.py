@@ -87,6 +87,39 @@ def test_evaluation_phase_picks_the_best_known_combination(tmp_path, monkeypatch
     assert sel["combinations_bounded"] == (np.prod(sizes) > 4)
 
 
+def test_a_later_stroke_may_keep_the_pinch_point_it_comes_after(tmp_path, monkeypatch):
+    """`keep_pinch`: one more option per later stroke, outside the bound; a kept stroke holds
+    the previous pinch point (no policy), and the final phase may choose it."""
+    cut = []
+
+    def fake_combo(job):
+        cut.append(job.out_path.split("/")[-1])
+        kept = job.tasks[1].pinch_mm == job.tasks[0].pinch_mm and job.policy_dirs[1] is None
+        return dict(symmetric_difference_mm2=0.5 if kept and "/0_01/" in
+                    job.policy_dirs[0] else 3.0, unstable=False)
+
+    monkeypatch.setattr(multipoint, "run_candidate",
+                        lambda job: dict(score_mm2=float(job.index), unstable=False))
+    monkeypatch.setattr(multipoint, "score_combination", fake_combo)
+    keep = multipoint.SearchProfile(**{**TINY.__dict__, "keep_pinch": True})
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_keep", keep)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    sel = multipoint.run_search(load_contour("H"), "mdrlt1", tmp_path / "run", "tiny_keep",
+                                config=SMALL, workers=1, quiet=True)
+    man = json.loads((tmp_path / "run" / "manifest.json").read_text())
+    kept = [min(2, len(c)) for c in man["candidates"]]  # 2 x 2 fit the bound of 4
+    assert sel["combinations_evaluated"] == kept[0] * (kept[1] + 1) == len(cut)
+    assert sum(k.endswith("-kk.json") for k in cut) == kept[0]
+    assert sel["best_symmetric_difference_mm2"] == 0.5 and sel["kept_pinch"] == [False, True]
+    assert sel["pinch_points"] == [man["candidates"][0][1]] * 2
+    assert sel["policies"][1] is None and sel["base_offsets_mm"][1] == [0.0, 0.0]
+    assert keep.combinations(3, 2) == 2 * 3 and TINY.combinations(3, 2) == 4
+    wide = multipoint.SearchProfile(**{**multipoint.PROFILES["residual"].__dict__,
+                                       "keep_pinch": True})  # a bound of 16
+    assert wide.combinations(20, 2) == 4 * 5 and wide.combinations(10, 4) == 2 * 3 ** 3
+    assert TINY.combinations(1, 3) == 1
+
+
 SCRIPT = """
 import json, sys
 sys.path.insert(0, {root!r})

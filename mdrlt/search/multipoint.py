@@ -8,7 +8,8 @@ Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
    with the earlier segments cut first and the fixed pins in place;
 3. evaluation: every combination of one candidate per segment cuts the whole contour (the
    gripper moves to the next pinch point between segments), bounded by
-   `candidates.bound_combinations` when the product is larger than `max_combinations`;
+   `candidates.bound_combinations` when the product is larger than `max_combinations`; with
+   the profile's `keep_pinch`, a later stroke may also keep the previous one's pinch point;
 4. final: the best combination, with the fixed pins.
 SDRLT: one "segment" (the whole contour), candidates anywhere on the sheet away from it.
 
@@ -49,6 +50,7 @@ from mdrlt.train import TrainConfig, policy_file, sha256
 SHARED_COPY = "shared_policy.zip"  #: the shared policy, as the run directory keeps it
 
 VARIANTS = LEARNED
+KEEP = -1  #: a stroke's pick that keeps the previous stroke's pinch point (`keep_pinch`)
 
 
 def versions() -> dict:
@@ -178,10 +180,11 @@ def run_search(contour: Contour, variant: str, out_dir,
                   for s in per_stroke]
         kept = cands.bound_combinations(scores, prof.max_combinations)
         bounded = any(len(k) < len(s) for k, s in zip(kept, per_stroke))
+        if prof.keep_pinch:  # every later stroke may keep the pinch point it comes after
+            kept = [k + [KEEP] * (s > 0) for s, k in enumerate(kept)]
         combo_jobs = []
         for pick in itertools.product(*kept):
-            js = [per_stroke[k][i][0] for k, i in enumerate(pick)]
-            key = "-".join(f"{i:02d}" for i in pick)
+            js, key = _combination(per_stroke, pick)
             combo_jobs.append((js, ComboJob(contour, tuple(j.task for j in js),
                                             tuple(_str(j.policy) for j in js), seed,
                                             str(out / "combinations" / f"{key}.json"))))
@@ -198,6 +201,7 @@ def run_search(contour: Contour, variant: str, out_dir,
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
         base_offsets_mm=[list(j.task.base_offset_mm) for j in chosen],
         policies=[_str(j.policy and j.policy.relative_to(out)) for j in chosen],
+        kept_pinch=[j.index == KEEP for j in chosen],
         order=manifest["order"], reversed=manifest["reversed"],
         policy=prof.policy, candidates_scored=len(jobs),
         candidates_trained=trained, combinations_evaluated=evaluated,
@@ -206,6 +210,21 @@ def run_search(contour: Contour, variant: str, out_dir,
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
     write_json(out / "selection.json", selection)
     return selection
+
+
+def _combination(per_stroke, pick) -> tuple[list, str]:
+    """One combination's candidate jobs per stroke and its file name: stroke k takes candidate
+    `pick[k]` of its own, or (`KEEP`) the pinch point of stroke k - 1, held still with no
+    regrasp and no policy."""
+    js = []
+    for k, i in enumerate(pick):
+        if i == KEEP:
+            last = js[-1]
+            js.append(replace(last, index=KEEP, train=None, init_policy=None, task=replace(
+                last.task, segment=k, base_offset_mm=(0.0, 0.0))))
+        else:
+            js.append(per_stroke[k][i][0])
+    return js, "-".join("kk" if i == KEEP else f"{i:02d}" for i in pick)
 
 
 def _str(path) -> str | None:
