@@ -193,7 +193,7 @@ PROFILES = {
                               batch=500, max_combinations=16, discrete=False, offset_mm=8.0,
                               log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                               still_start=True, finalists=1, keep="best", selection_trials=5,
-                              base_grid=5, base_radius_mm=4.0),
+                              base_grid=5, base_radius_mm=4.0, keep_pinch=True),
     # the default two rounds ago: the seed's candidate counts, every candidate scored by the
     # shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each
     # stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
