@@ -5,7 +5,7 @@ here (nothing heavy is imported)."""
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 from mdrlt.errors import MdrltError
@@ -21,7 +21,8 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
 #: `settings.json`): a method that holds at most one pinch point never regrasps, and never
 #: keeps one for a later stroke (`reproduce --reuse` takes such results from a run that
 #: differs only there)
-REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch")
+#: (a profile's name is ignored too: it labels the sizes recorded beside it)
+REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profile.name")
 IGNORES = {m: REGRASP_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
@@ -187,8 +188,9 @@ PROFILES = {
                             still_start=True, finalists=1, keep="best", selection_trials=5),
     # the default: "ranked", each finalist's policy a residual pull around the best constant
     # offset of a 5 x 5 grid of +-4 mm (the tension oracle's grid, docs/calibration.md),
-    # searched on the nominal episode before training; on the 14 anchors it beats "ranked"
-    # on every learned method (docs/learning.md)
+    # searched on the nominal episode before training (on the 14 anchors it beats "ranked"
+    # on every learned method), and every later stroke may keep the pinch point it comes
+    # after, with no regrasp (`keep_pinch`; docs/learning.md)
     "residual": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10,
                               batch=500, max_combinations=16, discrete=False, offset_mm=8.0,
                               log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
@@ -210,6 +212,9 @@ PROFILES = {
     # exactly the seed's settings
     "paper": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=30, iterations=20, batch=500),
 }
+#: the default until 2026-12-22: "residual" with a regrasp before every stroke's own pinch
+#: point (the seed's MDRLT; MDRLT-1 then is not better than SDRLT, docs/learning.md)
+PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
 DEFAULT_PROFILE = "residual"
 
 
@@ -222,7 +227,8 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, shared=10, trained=10, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, shared=10, trained=10,
+                           paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,

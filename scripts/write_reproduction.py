@@ -11,9 +11,9 @@ from pathlib import Path
 
 from mdrlt.config import CutConfig
 from mdrlt.errors import MdrltError
-from mdrlt.experiments import finished_methods, recorded_regrasp_s
-from mdrlt.registry import LABELS, METHODS
-from mdrlt.rundir import finished
+from mdrlt.experiments import finished_methods, profile_settings, recorded_regrasp_s
+from mdrlt.registry import LABELS, METHODS, PROFILES
+from mdrlt.rundir import differences, finished
 from shapes import cli
 
 #: the seed's published relative improvements over NTB (Berkeley result notebook for SFP, STP,
@@ -58,6 +58,20 @@ def section(title: str, folder: Path) -> str:
         f"Figures: `{folder / 'fig8.png'}`, `{folder / 'fig9.png'}`.", ""])
 
 
+def _relative(folder: str) -> str:
+    """A recorded folder as a path from here where it lies below here (commands to copy)."""
+    path = Path(folder)
+    return str(path.relative_to(Path.cwd())) if path.is_relative_to(Path.cwd()) else folder
+
+
+def profile_name(recorded: dict) -> str:
+    """The profile that runs today as the `recorded` one did: its own name while that profile
+    is unchanged, else a profile whose sizes are the recorded ones (the recorded name if
+    none is)."""
+    same = [p for p in PROFILES if set(differences(recorded, profile_settings(p))) <= {"name"}]
+    return recorded["name"] if recorded["name"] in same or not same else same[0]
+
+
 def command(folder: Path) -> str:
     """The `mdrlt reproduce` command that made `folder` (contours by name or file), after those
     of the folders it reused results (or trained candidates) from; or, for a folder pooled by
@@ -69,9 +83,11 @@ def command(folder: Path) -> str:
                           "python scripts/merge_reproductions.py "
                           f"{' '.join(st['merged_from'])} --out {folder}"])
     results = [r for by in finished_methods(folder, s["methods"]).values() for r in by.values()]
-    reused = sorted({r[k] for r in results for k in ("reused_from", "candidates_from") if k in r})
+    reused = sorted({_relative(r[k]) for r in results for k in ("reused_from", "candidates_from")
+                     if k in r})
     settings = [finished(p) for p in sorted((folder / "contours").glob("*/settings.json"))]
     regrasp = recorded_regrasp_s(settings[0]) if settings and settings[0] else CutConfig.regrasp_s
+    profile = profile_name(settings[0]["profile"]) if settings and settings[0] else st["profile"]
     options = "".join([
         "" if s["methods"] == list(METHODS) else f" --methods {' '.join(s['methods'][1:])}",
         "" if regrasp == CutConfig.regrasp_s else f" --regrasp-s {regrasp:g}",
@@ -82,7 +98,7 @@ def command(folder: Path) -> str:
         "../shared/anchor-contours" if berkeley and len(names) == 14 else \
         " ".join(f"../shared/anchor-contours/{n}.npz" if berkeley else n for n in names)
     return "\n".join([*(command(Path(f)) for f in reused),
-                      f"mdrlt reproduce --contours {contours} --profile {st['profile']} "
+                      f"mdrlt reproduce --contours {contours} --profile {profile} "
                       f"--trials {st['trials']} --seed {st['seed']}{options} --out {folder}"])
 
 

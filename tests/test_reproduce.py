@@ -295,3 +295,22 @@ def test_running_time_sums_the_sittings_and_leaves_out_the_pauses(tmp_path, monk
     assert got["running_s"] == 100.0 and got["span_s"] == 940.0 and got["finished"]
     with pytest.raises(MdrltError, match="predates the first start"):
         running_time.sittings(out, [500.0])
+
+
+def test_a_profile_changed_since_a_run_is_named_by_the_one_that_runs_as_it_did():
+    """`residual` before `keep_pinch` is today's `regrasp`: REPRODUCTION.md's commands name
+    that, and a keeping run reuses its baselines, SDRLT and trained candidates."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import write_reproduction
+    from mdrlt.registry import CANDIDATES_IGNORE
+    before = dict(experiments.profile_settings("regrasp"), name="residual")
+    now = experiments.profile_settings("residual")
+    assert write_reproduction.profile_name(before) == "regrasp"
+    assert write_reproduction.profile_name(now) == "residual"
+    old, new = {"profile": before}, {"profile": now}
+    assert all(experiments.reusable(m, old, new) for m in ("ntb", "sfp", "stp", "sdrlt"))
+    assert not experiments.reusable("mdrlt2", old, new)  # it may keep a pinch point now
+    assert experiments.reusable("mdrlt2", old, new, CANDIDATES_IGNORE)
+    assert not experiments.reusable("sfp", {"profile": experiments.profile_settings("quick")}, new)
