@@ -498,8 +498,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help=_choices_help(LEARNED) + f" (default {LEARNED[-1]})")
     se.add_argument("--profile", default=DEFAULT_PROFILE, choices=list(PROFILES),
                     help="quick: small, for trying and CI; ranked: candidates ranked "
-                    "holding still, a policy trained for the best of each stroke; residual: "
-                    "the same, its policy a residual pull around a searched offset; shared: "
+                    "holding still, a policy trained for the best of each stroke; regrasp: "
+                    "the same, its policy a residual pull around a searched offset; residual: "
+                    "regrasp, and a later stroke may keep the pinch point before it; shared: "
                     "candidates scored by the shared pinch-conditioned policy; trained: one "
                     "policy per candidate; paper: the seed's settings (docs/learning.md; "
                     f"default {DEFAULT_PROFILE})")
