@@ -20,8 +20,7 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
 #: settings a method's results do not depend on (dotted keys of a reproduction contour's
 #: `settings.json`): a method that holds at most one pinch point never regrasps, and never
 #: keeps one for a later stroke (`reproduce --reuse` takes such results from a run that
-#: differs only there)
-#: (a profile's name is ignored too: it labels the sizes recorded beside it)
+#: differs only there); a profile's name is ignored too: it labels the sizes recorded beside it
 REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profile.name")
 IGNORES = {m: REGRASP_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
