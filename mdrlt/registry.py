@@ -155,13 +155,10 @@ class SearchProfile:
 
     def combinations(self, per_stroke: int, n_segments: int) -> int:
         """At most how many combinations a multi-point search's evaluation phase cuts with
-        `per_stroke` candidates for each of `n_segments` strokes (`bound_combinations`)."""
-        k = per_stroke
-        if k ** n_segments > self.max_combinations:
-            k = 1
-            while min(per_stroke, k + 1) ** n_segments <= self.max_combinations:
-                k += 1
-            k = min(per_stroke, k)
+        `per_stroke` candidates for each of `n_segments` strokes: the bounded product, with
+        one more option per later stroke under `keep_pinch`."""
+        from mdrlt.search.candidates import bound_combinations
+        k = len(bound_combinations([[0.0] * per_stroke] * n_segments, self.max_combinations)[0])
         return k * (k + self.keep_pinch) ** (n_segments - 1)
 
     def candidates(self, method: str, n_segments: int) -> int:

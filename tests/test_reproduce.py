@@ -6,10 +6,12 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from mdrlt import experiments
 from mdrlt.contours import load_contour
+from mdrlt.errors import MdrltError
 from mdrlt.search import multipoint
 from tests.test_search import SMALL, TINY
 
@@ -118,7 +120,6 @@ def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch)
     import shutil
     from pathlib import Path
 
-    import pytest
     anchors = Path(__file__).parents[2] / "shared" / "anchor-contours"
     if not anchors.is_dir():
         pytest.skip("../shared/anchor-contours is not here")
@@ -258,9 +259,7 @@ def test_write_reproduction_refuses_a_folder_without_a_finished_summary(tmp_path
     import sys
     from pathlib import Path
 
-    import pytest
 
-    from mdrlt.errors import MdrltError
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
     import write_reproduction
     (tmp_path / "summary.json").write_text("{}")
@@ -274,9 +273,7 @@ def test_running_time_sums_the_sittings_and_leaves_out_the_pauses(tmp_path, monk
     import sys
     from pathlib import Path
 
-    import pytest
 
-    from mdrlt.errors import MdrltError
     sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
     import running_time
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
@@ -314,3 +311,29 @@ def test_a_profile_changed_since_a_run_is_named_by_the_one_that_runs_as_it_did()
     assert not experiments.reusable("mdrlt2", old, new)  # it may keep a pinch point now
     assert experiments.reusable("mdrlt2", old, new, CANDIDATES_IGNORE)
     assert not experiments.reusable("sfp", {"profile": experiments.profile_settings("quick")}, new)
+
+
+def test_keep_check_counts_kept_strokes_and_compares_the_shared_combinations(tmp_path):
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    import keep_check
+
+    def folder(name, kept, combos):
+        run = experiments.search_path(tmp_path / name, "A", "mdrlt2")
+        (run / "combinations").mkdir(parents=True)
+        (run / "selection.json").write_text(json.dumps(dict(
+            combinations_evaluated=len(combos), kept_pinch=kept)))
+        for key, score in combos.items():
+            (run / "combinations" / f"{key}.json").write_text(json.dumps(
+                dict(symmetric_difference_mm2=score)))
+        return tmp_path / name
+
+    old = folder("old", [False, False], {"00-00": 5.0, "00-01": 4.0})
+    new = folder("new", [False, True], {"00-00": 5.0, "00-01": 4.5, "00-kk": 3.0})
+    got = keep_check.check(new, old)
+    assert got["combinations"] == {"mdrlt1": 0, "mdrlt2": 3} and got["kept"]["mdrlt2"] == {"A": ".k"}
+    assert (got["same_combinations"], got["different_combinations"], got["only_here"]) == (1, 1, 1)
+    assert keep_check.check(old)["kept"] == {"mdrlt1": {}, "mdrlt2": {}}
+    with pytest.raises(MdrltError, match="not a `mdrlt reproduce` folder"):
+        keep_check.searches(tmp_path / "nothing")

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -101,7 +102,7 @@ def test_a_later_stroke_may_keep_the_pinch_point_it_comes_after(tmp_path, monkey
     monkeypatch.setattr(multipoint, "run_candidate",
                         lambda job: dict(score_mm2=float(job.index), unstable=False))
     monkeypatch.setattr(multipoint, "score_combination", fake_combo)
-    keep = multipoint.SearchProfile(**{**TINY.__dict__, "keep_pinch": True})
+    keep = replace(TINY, keep_pinch=True)
     monkeypatch.setitem(multipoint.PROFILES, "tiny_keep", keep)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     sel = multipoint.run_search(load_contour("H"), "mdrlt1", tmp_path / "run", "tiny_keep",
@@ -114,10 +115,39 @@ def test_a_later_stroke_may_keep_the_pinch_point_it_comes_after(tmp_path, monkey
     assert sel["pinch_points"] == [man["candidates"][0][1]] * 2
     assert sel["policies"][1] is None and sel["base_offsets_mm"][1] == [0.0, 0.0]
     assert keep.combinations(3, 2) == 2 * 3 and TINY.combinations(3, 2) == 4
-    wide = multipoint.SearchProfile(**{**multipoint.PROFILES["residual"].__dict__,
-                                       "keep_pinch": True})  # a bound of 16
-    assert wide.combinations(20, 2) == 4 * 5 and wide.combinations(10, 4) == 2 * 3 ** 3
-    assert TINY.combinations(1, 3) == 1
+    keeping, regrasp = multipoint.PROFILES["residual"], multipoint.PROFILES["regrasp"]
+    assert keeping.combinations(20, 2) == 4 * 5 and keeping.combinations(10, 4) == 2 * 3 ** 3
+    assert regrasp.combinations(20, 2) == regrasp.combinations(10, 4) == 16  # the bound
+
+
+def test_a_kept_selection_cuts_what_its_combination_scored(tmp_path, monkeypatch):
+    """Real physics: the final phase forced onto a combination that keeps stroke 1's pinch
+    point; the evaluation of the selection (no regrasp, no policy on stroke 2) cuts the
+    nominal sheet exactly as that combination did, and differently from regrasping."""
+    prof = replace(TINY, m_two=2, finalists=1, keep_pinch=True, discrete=False, offset_mm=8.0,
+                   log_std_init=-3.0, still_start=True, iterations=1, batch=40)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_keep", prof)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    scored, real = [], multipoint.score_combination
+
+    def recording(job):
+        scored.append(job.out_path)
+        return real(job)
+
+    monkeypatch.setattr(multipoint, "score_combination", recording)
+    monkeypatch.setattr(multipoint, "select_best", lambda scores: next(
+        i for i, p in enumerate(scored) if p.endswith("-kk.json")))
+    c, out = load_contour("H"), tmp_path / "run"
+    sel = multipoint.run_search(c, "mdrlt1", out, "tiny_keep", config=SMALL, workers=1,
+                                quiet=True)
+    assert sel["kept_pinch"] == [False, True] and sel["policies"][1] is None
+    assert sel["pinch_points"][0] == sel["pinch_points"][1]
+    nominal = multipoint.cut_with_run(c, out, "mdrlt1", trials=1, seed=0, config=SMALL.nominal())
+    assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(
+        sel["best_symmetric_difference_mm2"], abs=1e-3)
+    moved = [json.loads(p.read_text())["symmetric_difference_mm2"]
+             for p in (out / "combinations").glob("*.json") if "kk" not in p.name]
+    assert sel["best_symmetric_difference_mm2"] not in moved  # keeping changes the cut
 
 
 SCRIPT = """
