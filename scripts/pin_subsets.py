@@ -37,6 +37,7 @@ from mdrlt.rundir import finished
 from mdrlt.sim.simulator import CuttingSim
 
 TESTS = ("ntb", "hold")
+COMPARED = ("ntb", "sfp", "mdrlt1", "mdrlt2")  #: the folder's methods a row reads
 
 
 def _mean(result: dict) -> float:
@@ -45,9 +46,10 @@ def _mean(result: dict) -> float:
 
 def contour_row(folder: Path, name: str, results: dict, sim: CuttingSim, config: Config,
                 quiet: bool = True) -> dict | None:
-    """The subset scores of one contour, or None where MDRLT-2 has no fixed pins."""
+    """The subset scores of one contour, or None where MDRLT-2 has no fixed pins or a method
+    it compares with has not finished."""
     man = finished(search_path(folder, name, "mdrlt2") / "manifest.json")
-    if man is None or not man["fixed_pins"] or not {"mdrlt1", "mdrlt2", "sfp"} <= set(results):
+    if man is None or not man["fixed_pins"] or not set(COMPARED) <= set(results):
         return None
     if man["config"] != json.loads(json.dumps(config.to_dict())):
         raise MdrltError(f"{folder}: {name} was run with other physics than today's default")

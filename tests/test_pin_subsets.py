@@ -52,6 +52,8 @@ def test_each_subset_of_pins_is_cut_and_a_pin_changes_the_cut(tmp_path):
                        "H", results, sim, config)
     assert ps.contour_row(_folder(tmp_path / "c", json.loads(json.dumps(config.to_dict())), []),
                           "H", results, sim, config) is None  # no pins: nothing to test
+    unfinished = {m: r for m, r in results.items() if m != "mdrlt1"}
+    assert ps.contour_row(folder, "H", unfinished, sim, config) is None
 
 
 def test_markdown_counts_where_all_pins_against_none_agrees_with_the_trials():
