@@ -14,7 +14,6 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
 from shapes import cli
 
 import mdrlt.search.multipoint as multipoint
@@ -38,6 +37,8 @@ def main():
     except ValueError:
         raise MdrltError(f"pins must be joint numbers like 0,2,3, got {args.pins!r}") from None
     joints = len(joint_points(contour, split_segments(contour)))
+    if not joints:
+        raise MdrltError(f"{contour.name} has no joint areas, so MDRLT-2 has no fixed pins")
     if not keep or any(not 0 <= i < joints for i in keep) or len(set(keep)) < len(keep):
         raise MdrltError(f"{contour.name} has {joints} joint areas: choose distinct pins "
                          f"from 0 to {joints - 1}")
@@ -46,10 +47,10 @@ def main():
     sel = multipoint.run_search(contour, "mdrlt2", args.out, DEFAULT_PROFILE, args.seed,
                                 workers=1, quiet=False)
     res = multipoint.cut_with_run(contour, args.out, "mdrlt2", args.trials, args.seed).to_json()
-    scores = [t["symmetric_difference_mm2"] for t in res["trials"]]
     print(json.dumps(dict(contour=contour.name, pins=keep, fixed_pins=sel["fixed_pins"],
-                          kept_pinch=sel.get("kept_pinch"), mean=round(float(np.mean(scores)), 4),
-                          std=round(float(np.std(scores)), 4))))
+                          kept_pinch=sel.get("kept_pinch"),
+                          mean=res["mean_symmetric_difference_mm2"],
+                          std=res["std_symmetric_difference_mm2"])))
 
 
 if __name__ == "__main__":

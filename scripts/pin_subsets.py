@@ -23,12 +23,10 @@ import itertools
 import json
 from pathlib import Path
 
-import numpy as np
-from shapes import cli
+from shapes import cli, recorded_contour
 from tqdm.auto import tqdm
 
 from mdrlt.config import Config
-from mdrlt.contours import Contour
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
@@ -40,10 +38,6 @@ TESTS = ("ntb", "hold")
 COMPARED = ("ntb", "sfp", "mdrlt1", "mdrlt2")  #: the folder's methods a row reads
 
 
-def _mean(result: dict) -> float:
-    return float(np.mean([t["symmetric_difference_mm2"] for t in result["trials"]]))
-
-
 def contour_row(folder: Path, name: str, results: dict, sim: CuttingSim, config: Config,
                 quiet: bool = True) -> dict | None:
     """The subset scores of one contour, or None where MDRLT-2 has no fixed pins or a method
@@ -51,13 +45,11 @@ def contour_row(folder: Path, name: str, results: dict, sim: CuttingSim, config:
     man = finished(search_path(folder, name, "mdrlt2") / "manifest.json")
     if man is None or not man["fixed_pins"] or not set(COMPARED) <= set(results):
         return None
-    if man["config"] != json.loads(json.dumps(config.to_dict())):
-        raise MdrltError(f"{folder}: {name} was run with other physics than today's default")
-    contour = Contour(name, np.array(man["contour_points"]), man["closed"])
+    contour = recorded_contour(man, config)
     pins = [tuple(p) for p in man["fixed_pins"]]
-    row = dict(contour=name, folder=str(folder), pins=len(pins),
-               m1=_mean(results["mdrlt1"]), m2=_mean(results["mdrlt2"]),
-               sfp=_mean(results["sfp"]), ntb_trials=_mean(results["ntb"]))
+    mean = {m: results[m]["mean_symmetric_difference_mm2"] for m in COMPARED}
+    row = dict(contour=name, folder=str(folder), pins=len(pins), m1=mean["mdrlt1"],
+               m2=mean["mdrlt2"], sfp=mean["sfp"], ntb_trials=mean["ntb"])
     nominal = config.nominal()
     subsets = [s for r in range(len(pins) + 1) for s in itertools.combinations(range(len(pins)), r)]
     for sub in tqdm(subsets, desc=f"{name}: pin subsets", disable=quiet, leave=False):
@@ -79,6 +71,8 @@ def markdown(rows: list[dict]) -> str:
              "| holding SFP's point: none / all / best subset |", "| --- " * 7 + "|"]
     agree = dict.fromkeys(TESTS, 0)
     for r in rows:
+        if not {"contour", "pins", "m1", "m2", "ntb()", "hold()"} <= set(r):
+            raise MdrltError("not a line that pin_subsets.py wrote: " + json.dumps(r)[:80])
         helped = r["m2"] < r["m1"]
         cells = []
         for test in TESTS:
@@ -91,7 +85,8 @@ def markdown(rows: list[dict]) -> str:
                      f"{'yes' if helped else '**no**'} | {cells[0]} | {cells[1]} |")
     lines.append("")
     lines.append(", ".join(f"{t}: all pins vs none agrees with the trials on {agree[t]} of "
-                           f"{len(rows)}" for t in TESTS))
+                           f"{len(rows)}" for t in TESTS) +
+                 f" ({sum(len(TESTS) * 2 ** r['pins'] for r in rows)} nominal cuts)")
     return "\n".join(lines)
 
 
@@ -111,6 +106,9 @@ def main():
     for f, by_contour in methods.items():
         if not by_contour:
             raise MdrltError(f"{f}: no finished methods (not a `mdrlt reproduce` folder?)")
+    unknown = set(args.contours or ()) - {c for by_contour in methods.values() for c in by_contour}
+    if unknown:
+        raise MdrltError(f"no contour {', '.join(sorted(unknown))} in {', '.join(map(str, args.folders))}")
     config = Config()
     sim = CuttingSim(config.nominal())
     for f, by_contour in methods.items():

@@ -24,10 +24,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from shapes import JsonLines, cli
+from shapes import JsonLines, cli, recorded_contour
 
 from mdrlt.config import Config
-from mdrlt.contours import Contour
 from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, recorded_regrasp_s, search_path
 from mdrlt.registry import LABELS, METHODS
@@ -56,13 +55,8 @@ def cut_again(job: tuple) -> dict:
     the row is added to the JSON lines at `out` (if any) as soon as it is done."""
     from mdrlt.search.multipoint import cut_with_run
     folder, settings, method, regrasp_s, out = job
-    config = INSTANT
-    if settings["config"] != json.loads(json.dumps(config.to_dict())):
-        raise MdrltError(f"{folder}/{settings['contour']}: made with another Config than the "
-                         "default's with an instant regrasp (--regrasp-s 0); this check cuts "
-                         "with that one's")
-    contour = Contour(settings["contour"], np.array(settings["contour_points"]),
-                      settings["closed"])
+    config = INSTANT  # the default's with an instant regrasp (--regrasp-s 0)
+    contour = recorded_contour(settings, config)
     cfg = replace(config, cut=replace(config.cut, regrasp_s=regrasp_s))
     run = cut_with_run(contour, search_path(folder, contour.name, method), method,
                        settings["trials"], settings["seed"], cfg).to_json()

@@ -104,6 +104,20 @@ def run_rows(paths: list[str], store: JsonLines, compute) -> list[dict]:
     return rows
 
 
+def recorded_contour(record: dict, config):
+    """The contour a run recorded (a contour's `settings.json` or a search's manifest:
+    `contour`, `contour_points`, `closed`), refusing a record made with another physics
+    `config` than the one a script cuts with."""
+    import numpy as np
+
+    from mdrlt.contours import Contour
+    from mdrlt.errors import MdrltError
+    if record["config"] != json.loads(json.dumps(config.to_dict())):
+        raise MdrltError(f"{record['contour']} was run with other physics than this script "
+                         "cuts with")
+    return Contour(record["contour"], np.array(record["contour_points"]), record["closed"])
+
+
 def cli(main):
     """Run a script's `main`: a bad contour, file or setting exits 2 with one line."""
     import sys

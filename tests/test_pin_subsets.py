@@ -22,12 +22,11 @@ def _folder(tmp_path, config_dict, pins):
     h = load_contour("H")
     d = tmp_path / "contours" / "H"
     (d / "search_mdrlt2").mkdir(parents=True)
-    trials = lambda v: dict(trials=[dict(symmetric_difference_mm2=v)])  # noqa: E731
     for m, v in dict(ntb=47.0, sfp=36.0, mdrlt1=26.0, mdrlt2=19.0).items():
-        (d / f"{m}.json").write_text(json.dumps(
-            {**trials(v), **({"pinch_point": [50.0, 80.0]} if m == "sfp" else {})}))
+        (d / f"{m}.json").write_text(json.dumps(dict(
+            mean_symmetric_difference_mm2=v, **({"pinch_point": [50.0, 80.0]} if m == "sfp" else {}))))
     (d / "search_mdrlt2" / "manifest.json").write_text(json.dumps(dict(
-        contour_points=h.points.tolist(), closed=h.closed, order=[0, 1], reversed=False,
+        contour="H", contour_points=h.points.tolist(), closed=h.closed, order=[0, 1], reversed=False,
         fixed_pins=pins, config=config_dict)))
     return tmp_path
 
@@ -66,11 +65,27 @@ def test_markdown_counts_where_all_pins_against_none_agrees_with_the_trials():
     assert "| X | 1 | 40.0 | 50.0 | **no** | 70.0 / 90.0 / () 70.0 | 60.0 / 55.0 / (0,) 55.0 |" in table
     assert "/ (0, 1) 50.0 |" in table  # a tie keeps more pins
     assert "ntb: all pins vs none agrees with the trials on 2 of 2" in table
-    assert "hold: all pins vs none agrees with the trials on 1 of 2" in table
+    assert "hold: all pins vs none agrees with the trials on 1 of 2 (12 nominal cuts)" in table
+    with pytest.raises(MdrltError, match="not a line that pin_subsets.py wrote"):
+        ps.markdown([dict(contour="X", score=1.0)])
 
 
-def test_a_folder_that_is_no_reproduction_is_a_clear_error(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sys, "argv", ["pin_subsets.py", str(tmp_path)])
+def _exits_2(monkeypatch, capsys, main, *argv) -> str:
+    monkeypatch.setattr(sys, "argv", ["script.py", *map(str, argv)])
     with pytest.raises(SystemExit) as e:
-        ps.cli(ps.main)
-    assert e.value.code == 2 and "not a `mdrlt reproduce` folder" in capsys.readouterr().err
+        ps.cli(main)
+    assert e.value.code == 2
+    return capsys.readouterr().err
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    import pin_subset_search as pss
+    assert "not a `mdrlt reproduce` folder" in _exits_2(monkeypatch, capsys, ps.main, tmp_path)
+    folder = _folder(tmp_path / "a", json.loads(json.dumps(Config().to_dict())), [])
+    assert "no contour Q in" in _exits_2(monkeypatch, capsys, ps.main, folder, "--contours", "Q")
+    assert "No such file" in _exits_2(monkeypatch, capsys, ps.main, "--markdown", tmp_path / "x")
+    out = ["--out", tmp_path / "s"]
+    assert "H has 1 joint areas" in _exits_2(monkeypatch, capsys, pss.main, "H", "1", *out)
+    assert "joint numbers like 0,2,3" in _exits_2(monkeypatch, capsys, pss.main, "H", "a", *out)
+    assert "no such file" in _exits_2(monkeypatch, capsys, pss.main, "nope.npz", "0", *out)
+    assert not (tmp_path / "s").exists()  # nothing was searched
