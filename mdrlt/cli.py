@@ -500,7 +500,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="quick: small, for trying and CI; ranked: candidates ranked "
                     "holding still, a policy trained for the best of each stroke; regrasp: "
                     "the same, its policy a residual pull around a searched offset; residual: "
-                    "regrasp, and a later stroke may keep the pinch point before it; shared: "
+                    "regrasp, and a later stroke may keep the pinch point before it; pins: "
+                    "residual, and MDRLT-2 welds only the fixed pins that help a nominal NTB "
+                    "cut; shared: "
                     "candidates scored by the shared pinch-conditioned policy; trained: one "
                     "policy per candidate; paper: the seed's settings (docs/learning.md; "
                     f"default {DEFAULT_PROFILE})")

@@ -8,7 +8,9 @@ resumes; a damaged one is redone), `contours/<name>/search_<method>/` (search ru
 see `mdrlt.rundir`), `table1.csv`, `table1.md`, `fig8.png`, `fig9.png`, `summary.json`; in a
 pooled run, `contours/<name>/.<method>.lock` while a worker runs a learned method.
 On a contour without joint areas MDRLT-2 has no fixed pin and is MDRLT-1: its file repeats
-MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own. A result taken
+MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own; so does it where
+the profile's pin test (`SearchProfile.choose_pins`) keeps none of its pins (with the test in
+`pin_test`). A result taken
 from another reproduction (`reuse`) names it in `reused_from`; a search that took its trained
 candidates from one (`registry.CANDIDATES_IGNORE`) names it in `candidates_from`.
 """
@@ -86,10 +88,12 @@ def run_method(contour: Contour, method: str, out: Path, trials: int, seed: int,
     path = method_path(out, contour.name, method)
     if (res := finished(path)) is not None or (res := reused(contour.name, method, out, reuse)):
         return res
-    if repeats_mdrlt1(contour, method):  # the same draw, policies and trials
+    if repeats_mdrlt1(contour, method, profile, config):  # the same draw, policies and trials
         twin = run_method(contour, "mdrlt1", out, trials, seed, profile, candidates, workers,
                           executor, ray_address, config, quiet, reuse)
         res = {**twin, "method": method, "same_as": "mdrlt1", "wall_s": 0.0, "cpu_s": 0.0}
+        if (test := pin_test(contour, profile, config)) is not None:
+            res["pin_test"] = test  # it kept no pin
         write_json(path, res)
         return res
     start, cpu, seeded = time.perf_counter(), _cpu_s(), None
@@ -186,9 +190,34 @@ def has_joint_areas(contour: Contour) -> bool:
     return len(joint_points(contour, split_segments(contour))) > 0
 
 
-def repeats_mdrlt1(contour: Contour, method: str) -> bool:
-    """MDRLT-2 on a contour without joint areas: no fixed pin, so MDRLT-1's results."""
-    return method == "mdrlt2" and not has_joint_areas(contour)
+def repeats_mdrlt1(contour: Contour, method: str, profile: str | SearchProfile | None = None,
+                   config: Config | None = None) -> bool:
+    """MDRLT-2 where its setup phase welds no fixed pin, so MDRLT-1's results: on a contour
+    without joint areas or, with a `profile` whose pin test (`choose_pins`) keeps none of them
+    for this `config`, there too (that test runs here unless cached: after the contour's NTB,
+    the cutting order is known; without a `profile`, only the joint areas count)."""
+    if method != "mdrlt2":
+        return False
+    if not has_joint_areas(contour):
+        return True
+    test = None if profile is None else pin_test(contour, profile, config or Config())
+    return test is not None and not test["kept"]
+
+
+def pin_test(contour: Contour, profile: str | SearchProfile, config: Config) -> dict | None:
+    """MDRLT-2's pin test with `profile` (`multipoint.mdrlt2_pin_test`), once per process;
+    None where the profile has none (nothing is run) or the contour no joint area."""
+    if not search_profile(profile).choose_pins:
+        return None
+    key = json.dumps([contour.name, np.round(contour.points, 6).tolist(), contour.closed,
+                      record(search_profile(profile)), config.to_dict()])
+    if key not in _PIN_TESTS:
+        from mdrlt.search.multipoint import mdrlt2_pin_test
+        _PIN_TESTS[key] = mdrlt2_pin_test(contour, profile, config)
+    return _PIN_TESTS[key]
+
+
+_PIN_TESTS: dict[str, dict | None] = {}
 
 
 def _cpu_s() -> float:
@@ -242,7 +271,7 @@ def run_contour(job: ContourJob, workers=1, executor: str = "local", ray_address
         if shared and _helpable(job, m) and finished(path) is None and not lock(path):
             helped.append(m)
             continue
-        if repeats_mdrlt1(job.contour, m) and "mdrlt1" in helped:
+        if repeats_mdrlt1(job.contour, m, job.search, job.config) and "mdrlt1" in helped:
             helped.remove("mdrlt1")
             out["mdrlt1"] = _wait_for(job, "mdrlt1", quiet, poll_s)
         if not quiet:
@@ -266,8 +295,14 @@ def _run(job: ContourJob, method: str, workers=1, executor: str = "local", ray_a
 
 def _helpable(job: ContourJob, method: str) -> bool:
     """Whether another worker may run this method of the job's contour: a learned method with
-    a search of its own."""
-    return method in LEARNED and not repeats_mdrlt1(job.contour, method)
+    a search of its own (MDRLT-2's pin test runs here unless cached: ask once the contour's
+    NTB is done)."""
+    return method in LEARNED and not repeats_mdrlt1(job.contour, method, job.search, job.config)
+
+
+def _ntb_done(job: ContourJob) -> bool:
+    """Whether the job's NTB has chosen the cutting order (the learned methods start then)."""
+    return finished(method_path(job.out, job.contour.name, "ntb")) is not None
 
 
 def _wait_for(job: ContourJob, method: str, quiet: bool, poll_s: float) -> dict:
@@ -295,13 +330,13 @@ def help_contours(jobs, quiet: bool = False, poll_s: float = 5.0) -> list[tuple[
     ran when every such method has been started."""
     ran = []
     while True:
-        todo = [(j, m) for j in jobs for m in j.methods if _helpable(j, m)
+        todo = [(j, m) for j in jobs for m in j.methods
+                if m in LEARNED and not repeats_mdrlt1(j.contour, m)
                 and not locked(p := method_path(j.out, j.contour.name, m))
                 and finished(p) is None]
         if not todo:
             return ran
-        ready = [(j, m) for j, m in todo
-                 if finished(method_path(j.out, j.contour.name, "ntb")) is not None]
+        ready = [(j, m) for j, m in todo if _ntb_done(j) and _helpable(j, m)]
         for j, m in sorted(ready, key=lambda t: _method_work(*t), reverse=True):
             path = method_path(j.out, j.contour.name, m)
             if lock(path):

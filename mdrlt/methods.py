@@ -7,6 +7,7 @@ Selection (order, pinch point) uses nominal episodes (no trial variation); evalu
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import sys
@@ -66,36 +67,50 @@ def order_search_cost(contour: Contour, kind: str) -> dict:
                 exhaustive_episodes=exhaustive_strokes(n) // n)
 
 
-def _order_cache(contour: Contour, config: Config, kind: str | None = None) -> Path:
-    """Where the order search's result for this contour and physics is kept
-    ($MDRLT_CACHE, default ~/.cache/mdrlt), keyed on the whole configuration and the code's
-    fingerprint, so another material or another commit never reuses an order; an approximate
-    search's key also holds its kind and its code, so it is never taken for the exhaustive
-    one. `kind` defaults to what `order_search_kind` picks."""
-    kind = kind or order_search_kind(len(split_segments(contour)))
+def _cache_file(what: str, contour: Contour, config: Config, *extra) -> Path:
+    """Where a setup-phase result (`what`: "orders", "pins") for this contour and physics is
+    kept ($MDRLT_CACHE, default ~/.cache/mdrlt), keyed on the whole configuration, the code's
+    fingerprint and `extra`, so another material or another commit never reuses one."""
     cfg = config.to_dict()
     cfg["cut"].pop("regrasp_s", None)  # an NTB cut holds no gripper: no regrasp to wait for
     parts = [np.round(contour.points, 6).tolist(), contour.closed, contour.sheet_mm,
-             cfg["sheet"], cfg["sim"], cfg["cut"], code_fingerprint()]
-    if kind != "exhaustive":
-        parts += [kind, hashlib.sha256(Path(order_search.__file__).read_bytes()).hexdigest()]
+             cfg["sheet"], cfg["sim"], cfg["cut"], code_fingerprint(), *extra]
     key = json.dumps(parts)
     root = Path(os.environ.get("MDRLT_CACHE", Path.home() / ".cache" / "mdrlt"))
-    return root / "orders" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
+    return root / what / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
+
+
+def _order_cache(contour: Contour, config: Config, kind: str | None = None) -> Path:
+    """Where the order search's result for this contour and physics is kept (`_cache_file`);
+    an approximate search's key also holds its kind and its code, so it is never taken for
+    the exhaustive one. `kind` defaults to what `order_search_kind` picks."""
+    kind = kind or order_search_kind(len(split_segments(contour)))
+    extra = [] if kind == "exhaustive" else \
+        [kind, hashlib.sha256(Path(order_search.__file__).read_bytes()).hexdigest()]
+    return _cache_file("orders", contour, config, *extra)
+
+
+def _read_cache(path: Path, parse):
+    """`parse` of a cache file's JSON; None where it is missing or damaged (recomputed)."""
+    try:
+        return parse(json.loads(path.read_text()))
+    except (OSError, ValueError, TypeError):
+        return None
 
 
 def _read_orders(path: Path) -> list[tuple[CutPlan, float]] | None:
-    try:
-        return [(CutPlan(tuple(o), bool(r)), float(s)) for o, r, s in json.loads(path.read_text())]
-    except (OSError, ValueError, TypeError):
-        return None  # missing or damaged: recomputed
+    return _read_cache(path, lambda v: [(CutPlan(tuple(o), bool(r)), float(s)) for o, r, s in v])
 
 
 def _write_orders(path: Path, tried: list[tuple[CutPlan, float]]):
+    _write_cache(path, [[list(p.order), p.reverse, s] for p, s in tried])
+
+
+def _write_cache(path: Path, value):
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(json.dumps([[list(p.order), p.reverse, s] for p, s in tried]))
+        tmp.write_text(json.dumps(value))
         os.replace(tmp, path)
     except OSError:
         pass  # a read-only home still works, just without the cache
@@ -144,6 +159,39 @@ def choose_order(contour: Contour, config: Config, sim: CuttingSim | None = None
     if cache:
         _write_orders(paths[0], tried)
     return min(tried, key=lambda t: t[1])[0], tried
+
+
+def pin_subsets(n: int) -> list[tuple[int, ...]]:
+    """Every subset of n fixed pins (indices), the smaller first: (), (0,), ..., (0, ..., n-1)."""
+    return [s for r in range(n + 1) for s in itertools.combinations(range(n), r)]
+
+
+def choose_pins(contour: Contour, plan: CutPlan, pins_mm, config: Config,
+                sim: CuttingSim | None = None, quiet: bool = True, cache: bool = True
+                ) -> tuple[tuple[int, ...], list[tuple[tuple[int, ...], float]]]:
+    """MDRLT-2's pin test (`SearchProfile.choose_pins`): which of the setup phase's fixed pins
+    `pins_mm` to weld, each subset scored by one nominal NTB cut in `plan`'s order (2^n cuts);
+    the best subset, ties keeping more pins (then the first in `pin_subsets` order).
+
+    Returns it (indices into `pins_mm`) and every (subset, score) tried; cached on disk like
+    the orders."""
+    pins = [[float(x) for x in p] for p in pins_mm]
+    path = _cache_file("pins", contour, config, list(plan.order), bool(plan.reverse), pins)
+    parse = lambda v: [(tuple(map(int, sub)), float(score)) for sub, score in v]  # noqa: E731
+    tried = _read_cache(path, parse) if cache and path.exists() else None
+    if not tried:
+        sim = sim or CuttingSim(_nominal(config))
+        tried = []
+        subsets = pin_subsets(len(pins))
+        with _bar(len(subsets), f"{contour.name}: fixed pins", quiet) as bar:
+            for sub in subsets:
+                pinned = CutPlan(plan.order, plan.reverse, tuple(tuple(pins[i]) for i in sub))
+                r = Episode(contour, pinned, _nominal(config), sim=sim).run()
+                tried.append((sub, ranking_score(r.symmetric_difference_mm2, r.unstable)))
+                bar.update()
+        if cache:
+            _write_cache(path, [[list(sub), score] for sub, score in tried])
+    return min(tried, key=lambda t: (t[1], -len(t[0])))[0], tried
 
 
 def controller_for(method: str):

@@ -22,12 +22,15 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
 #: keeps one for a later stroke (`reproduce --reuse` takes such results from a run that
 #: differs only there); a profile's name is ignored too: it labels the sizes recorded beside it
 REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profile.name")
-IGNORES = {m: REGRASP_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")}
+#: ... and only MDRLT-2 welds fixed pins, so only it depends on their test
+PIN_SETTINGS = ("profile.search.choose_pins",)
+IGNORES = {**{m: REGRASP_SETTINGS + PIN_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")},
+           "mdrlt1": PIN_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
 #: stroke, so they never regrasp nor keep a pinch point of another stroke (`reproduce
 #: --reuse` copies them and runs the evaluation phase and the trials)
-CANDIDATES_IGNORE = {m: REGRASP_SETTINGS for m in ("mdrlt1", "mdrlt2")}
+CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS, "mdrlt2": REGRASP_SETTINGS}
 DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9
@@ -115,9 +118,14 @@ class SearchProfile:
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
     #: more option of the evaluation phase beside the `max_combinations` bound
     keep_pinch: bool = False
+    #: MDRLT-2's setup phase welds only the subset of its fixed pins (one per joint area)
+    #: with which a nominal NTB cut scores best, ties keeping more (`methods.choose_pins`:
+    #: 2^joints cuts); where it keeps none, MDRLT-2 is MDRLT-1 (docs/learning.md)
+    choose_pins: bool = False
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
-                                                 "base_search": "grid", "keep_pinch": False}
+                                                 "base_search": "grid", "keep_pinch": False,
+                                                 "choose_pins": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -211,6 +219,9 @@ PROFILES = {
 #: the default until 2026-12-22: "residual" with a regrasp before every stroke's own pinch
 #: point (the seed's MDRLT; MDRLT-1 then is not better than SDRLT, docs/learning.md)
 PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
+#: the default, and MDRLT-2 welds only the fixed pins that help a nominal NTB cut
+#: (`choose_pins`; docs/learning.md)
+PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
 DEFAULT_PROFILE = "residual"
 
 
@@ -223,8 +234,8 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, shared=10, trained=10,
-                           paper=30)
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, shared=10,
+                           trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
@@ -237,15 +248,17 @@ def method_cost(contour, method: str, trials: int, candidates: int,
     if method in ("sfp", "stp"):
         cost["episodes"] += candidates
     elif method in LEARNED and profile:
-        from mdrlt.contours import split_segments
+        from mdrlt.contours import joint_points, split_segments
         prof, n = search_profile(profile), len(split_segments(contour))
         m = prof.candidates(method, n)
         policies = prof.policies_trained(method, n)
         scored = m * (1 if method == "sdrlt" else n)
         combos = 0 if method == "sdrlt" else prof.combinations(m, n)
         base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
+        joints = len(joint_points(contour, split_segments(contour)))  # one pin each
+        pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
         if not trained:
             policies = scored = base = 0
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=scored + policies + combos + base)
+                    episodes=scored + policies + combos + base + pin_test)
     return cost

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import ast
-import itertools
 import json
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from mdrlt.config import Config
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
+from mdrlt.methods import choose_pins
 from mdrlt.policies import hold_still
 from mdrlt.rundir import finished
 from mdrlt.sim.simulator import CuttingSim
@@ -50,13 +50,12 @@ def contour_row(folder: Path, name: str, results: dict, sim: CuttingSim, config:
     mean = {m: results[m]["mean_symmetric_difference_mm2"] for m in COMPARED}
     row = dict(contour=name, folder=str(folder), pins=len(pins), m1=mean["mdrlt1"],
                m2=mean["mdrlt2"], sfp=mean["sfp"], ntb_trials=mean["ntb"])
-    nominal = config.nominal()
-    subsets = [s for r in range(len(pins) + 1) for s in itertools.combinations(range(len(pins)), r)]
-    for sub in tqdm(subsets, desc=f"{name}: pin subsets", disable=quiet, leave=False):
-        plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(pins[i] for i in sub))
-        row[f"ntb{sub}"] = round(Episode(contour, plan, nominal, sim=sim).run()
-                                 .symmetric_difference_mm2, 1)
-        held = plan.with_pinch(results["sfp"]["pinch_point"])
+    nominal, order = config.nominal(), CutPlan(tuple(man["order"]), man["reversed"])
+    _, tried = choose_pins(contour, order, pins, config, sim, quiet)  # MDRLT-2's own test
+    for sub, score in tqdm(tried, desc=f"{name}: pin subsets, held", disable=quiet, leave=False):
+        row[f"ntb{sub}"] = round(score, 1)
+        held = CutPlan(order.order, order.reverse, tuple(pins[i] for i in sub)).with_pinch(
+            results["sfp"]["pinch_point"])
         row[f"hold{sub}"] = round(Episode(contour, held, nominal, sim=sim).run(hold_still)
                                   .symmetric_difference_mm2, 1)
     return row

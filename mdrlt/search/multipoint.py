@@ -2,7 +2,8 @@
 
 Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
 1. setup: segments and cutting order (exhaustive, `methods.choose_order`); fixed pins by
-   `candidates.fixed_pins`;
+   `candidates.fixed_pins` (with the profile's `choose_pins`, only the subset that a nominal
+   NTB cut scores best with, `methods.choose_pins`);
 2. local search: per segment, vertices within d of it, M drawn (20 for 2 segments, 10 for
    more), direct neighbours dropped; one TRPO policy per candidate, trained on that segment
    with the earlier segments cut first and the fixed pins in place;
@@ -34,7 +35,7 @@ from mdrlt.contours import Contour, joint_points, split_segments
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.episode import CutPlan
-from mdrlt.methods import MethodRun, choose_order
+from mdrlt.methods import MethodRun, choose_order, choose_pins
 from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
@@ -80,11 +81,11 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
     if variant not in VARIANTS:
         raise MdrltError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
     plan, _ = choose_order(contour, config, quiet=quiet)
-    mesh = CuttingSim(nominal(config)).mesh
+    sim = CuttingSim(nominal(config))
+    mesh = sim.mesh
     rng = np.random.default_rng(seed)
     segs = split_segments(contour)
-    pins = cands.fixed_pins(contour, joint_points(contour, segs), mesh) \
-        if variant == "mdrlt2" else []
+    pins, pin_test = setup_pins(contour, variant, profile, config, plan, sim, quiet)
     if variant == "sdrlt":
         per_stroke = [[list(p) for p in sample_pinch_candidates(
             contour, mesh, profile.sdrlt_candidates, rng)]]
@@ -98,11 +99,39 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
             b, c = cands.local_candidates(contour, pts, mesh, d, m, rng, exclude=pins)
             drawn.append([_pt(mesh, v) for v in b])
             per_stroke.append([_pt(mesh, v) for v in c])
+    test = {} if pin_test is None else dict(pin_test=pin_test)
     return dict(variant=variant, contour=contour.name,
                 contour_points=np.round(contour.points, 6).tolist(), closed=contour.closed,
                 seed=seed, profile=record(profile), config=config.to_dict(),
                 order=list(plan.order), reversed=plan.reverse,
-                fixed_pins=[_pt(mesh, v) for v in pins], drawn=drawn, candidates=per_stroke)
+                fixed_pins=[_pt(mesh, v) for v in pins], **test, drawn=drawn,
+                candidates=per_stroke)
+
+
+def setup_pins(contour: Contour, variant: str, profile: SearchProfile, config: Config,
+               plan: CutPlan, sim: CuttingSim, quiet: bool = True) -> tuple[list[int], dict | None]:
+    """The setup phase's fixed pins (vertex indices of `sim`'s mesh): none but MDRLT-2's, one
+    per joint area or, with the profile's `choose_pins`, the subset the pin test keeps; and
+    that test as the manifest records it (None without one): the pins it kept (numbered by
+    joint) and each subset's nominal NTB score (mm²)."""
+    if variant != "mdrlt2":
+        return [], None
+    mesh = sim.mesh
+    pins = cands.fixed_pins(contour, joint_points(contour, split_segments(contour)), mesh)
+    if not (pins and profile.choose_pins):
+        return pins, None
+    keep, tried = choose_pins(contour, plan, [_pt(mesh, v) for v in pins], config, sim, quiet)
+    return [pins[i] for i in keep], dict(kept=list(keep), ntb_mm2=[[list(sub), round(score, 3)]
+                                                                   for sub, score in tried])
+
+
+def mdrlt2_pin_test(contour: Contour, profile: str | SearchProfile, config: Config
+                    ) -> dict | None:
+    """MDRLT-2's pin test on `contour` as its manifest would record it (`setup_pins`; run
+    here unless cached), or None where the profile has none or the contour no joint area."""
+    plan, _ = choose_order(contour, config)
+    return setup_pins(contour, "mdrlt2", search_profile(profile), config, plan,
+                      CuttingSim(nominal(config)))[1]
 
 
 def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0)) -> TensionTaskConfig:
@@ -303,4 +332,4 @@ def cut_with_run(contour: Contour, run_dir, method: str, trials: int, seed: int,
 
 
 __all__ = ["PROFILES", "SearchProfile", "VARIANTS", "cut_with_run", "load_run", "plan_search", "run_search",
-           "select_best"]
+           "select_best", "setup_pins", "mdrlt2_pin_test"]
