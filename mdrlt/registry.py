@@ -190,11 +190,12 @@ PROFILES = {
                             max_combinations=16, discrete=False, offset_mm=8.0,
                             log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                             still_start=True, finalists=1, keep="best", selection_trials=5),
-    # the default: "ranked", each finalist's policy a residual pull around the best constant
-    # offset of a 5 x 5 grid of +-4 mm (the tension oracle's grid, docs/calibration.md),
-    # searched on the nominal episode before training (on the 14 anchors it beats "ranked"
-    # on every learned method), and every later stroke may keep the pinch point it comes
-    # after, with no regrasp (`keep_pinch`; docs/learning.md)
+    # the previous default (`pins` is it with the pin test): "ranked", each finalist's policy
+    # a residual pull around the best constant offset of a 5 x 5 grid of +-4 mm (the tension
+    # oracle's grid, docs/calibration.md), searched on the nominal episode before training
+    # (on the 14 anchors it beats "ranked" on every learned method), and every later stroke
+    # may keep the pinch point it comes after, with no regrasp (`keep_pinch`;
+    # docs/learning.md)
     "residual": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=10,
                               batch=500, max_combinations=16, discrete=False, offset_mm=8.0,
                               log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
@@ -219,10 +220,11 @@ PROFILES = {
 #: the default until 2026-12-22: "residual" with a regrasp before every stroke's own pinch
 #: point (the seed's MDRLT; MDRLT-1 then is not better than SDRLT, docs/learning.md)
 PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
-#: the default, and MDRLT-2 welds only the fixed pins that help a nominal NTB cut
-#: (`choose_pins`; docs/learning.md)
+#: the default since 2026-12-22: "residual", and MDRLT-2 welds only the fixed pins that help
+#: a nominal NTB cut (`choose_pins`; on the anchors and the testbed it changes MDRLT-2 on 7 of
+#: 24 multi-segment contours and gains on both sets, docs/learning.md)
 PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
-DEFAULT_PROFILE = "residual"
+DEFAULT_PROFILE = "pins"
 
 
 def search_profile(profile: str | SearchProfile) -> SearchProfile:

@@ -3,7 +3,8 @@
 An experiment for docs/learning.md ("Where do the fixed pins hurt?"), not a method: the
 setup phase's pins (`candidates.fixed_pins`, one per joint area, numbered by joint as
 `pin_subsets.py` numbers them) are replaced by the chosen subset for this process; everything
-else is the default profile's search (`run_search`) and its seeded trials (`cut_with_run`).
+else is the `residual` profile's search (`run_search`) and its seeded trials (`cut_with_run`).
+The method this measured is the profile option `SearchProfile.choose_pins` (profile `pins`).
 
 Usage: python scripts/pin_subset_search.py ../shared/anchor-contours/pts_7.npz 0,2,3 --out runs/pins/pts_7_023
 """
@@ -20,7 +21,9 @@ import mdrlt.search.multipoint as multipoint
 from mdrlt.contours import load_contour, split_segments
 from mdrlt.contours.segments import joint_points
 from mdrlt.errors import MdrltError
-from mdrlt.registry import DEFAULT_PROFILE
+
+
+PROFILE = "residual"  #: every pin welded, as the setup phase welded them before the test
 
 
 def main():
@@ -44,7 +47,7 @@ def main():
                          f"from 0 to {joints - 1}")
     every = multipoint.cands.fixed_pins
     multipoint.cands.fixed_pins = lambda *a, **k: [every(*a, **k)[i] for i in keep]
-    sel = multipoint.run_search(contour, "mdrlt2", args.out, DEFAULT_PROFILE, args.seed,
+    sel = multipoint.run_search(contour, "mdrlt2", args.out, PROFILE, args.seed,
                                 workers=1, quiet=False)
     res = multipoint.cut_with_run(contour, args.out, "mdrlt2", args.trials, args.seed).to_json()
     print(json.dumps(dict(contour=contour.name, pins=keep, fixed_pins=sel["fixed_pins"],

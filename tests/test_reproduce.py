@@ -253,6 +253,8 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
             "sdrlt mdrlt1")
     assert write_reproduction.command(new).splitlines() == [
         f"{head} --regrasp-s 0 --out {old}", f"{head} --reuse {old} --out {new}"]
+    # a folder reused twice over (directly, and by a folder it reused) is made once
+    assert write_reproduction._once(["a\nb", "b\nc"]) == "a\nb\nc"
 
 
 def test_write_reproduction_refuses_a_folder_without_a_finished_summary(tmp_path):
