@@ -330,13 +330,15 @@ def help_contours(jobs, quiet: bool = False, poll_s: float = 5.0) -> list[tuple[
     ran when every such method has been started."""
     ran = []
     while True:
+        # a method whose contour has no NTB yet may turn out to have no search of its own
+        # (MDRLT-2 without pins): ask `_helpable` once the cutting order is known
         todo = [(j, m) for j in jobs for m in j.methods
                 if m in LEARNED and not repeats_mdrlt1(j.contour, m)
                 and not locked(p := method_path(j.out, j.contour.name, m))
-                and finished(p) is None]
+                and finished(p) is None and (not _ntb_done(j) or _helpable(j, m))]
         if not todo:
             return ran
-        ready = [(j, m) for j, m in todo if _ntb_done(j) and _helpable(j, m)]
+        ready = [(j, m) for j, m in todo if _ntb_done(j)]
         for j, m in sorted(ready, key=lambda t: _method_work(*t), reverse=True):
             path = method_path(j.out, j.contour.name, m)
             if lock(path):

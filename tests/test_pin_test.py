@@ -100,3 +100,17 @@ def test_where_the_test_keeps_no_pin_mdrlt2_repeats_mdrlt1(tmp_path, monkeypatch
     assert not experiments.search_path(new, "H", "mdrlt2").exists()
     old_two = json.loads(experiments.method_path(old, "H", "mdrlt2").read_text())
     assert old_two["fixed_pins"] and "same_as" not in old_two  # not taken from the pinned run
+
+
+def test_an_idle_worker_leaves_an_mdrlt2_without_pins_to_mdrlt1s_result(tmp_path, monkeypatch):
+    """Once the contour's NTB is done the helper asks the pin test: kept none, so MDRLT-2 has
+    no search to help with; it runs MDRLT-1 only, and the owner writes MDRLT-2 as its twin."""
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(experiments, "_PIN_TESTS", {})
+    monkeypatch.setattr(multipoint, "choose_pins", lambda *a, **k: ((), [((), 1.0), ((0,), 2.0)]))
+    job = experiments.ContourJob(load_contour("H"), ("ntb", "mdrlt1", "mdrlt2"), tmp_path / "r",
+                                 2, 0, CHOOSE, 2, SMALL)
+    experiments._run(job, "ntb")
+    assert experiments.help_contours([job], quiet=True, poll_s=0.01) == [("H", "mdrlt1")]
+    got = experiments.run_contour(job, quiet=True, shared=True)
+    assert got["mdrlt2"]["same_as"] == "mdrlt1" and got["mdrlt2"]["trials"] == got["mdrlt1"]["trials"]
