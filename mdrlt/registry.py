@@ -24,13 +24,20 @@ HELP = dict(ntb="no gripper", sfp="fixed pinch, no tension", stp="analytic tensi
 REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profile.name")
 #: ... and only MDRLT-2 welds fixed pins, so only it depends on their test
 PIN_SETTINGS = ("profile.search.choose_pins",)
-IGNORES = {**{m: REGRASP_SETTINGS + PIN_SETTINGS for m in ("ntb", "sfp", "stp", "sdrlt")},
-           "mdrlt1": PIN_SETTINGS + ("profile.name",)}
+#: ... and each method draws only its own candidates: SFP and STP `baseline_candidates`,
+#: SDRLT `sdrlt_candidates`, the multi-point searches `m_two` / `m_more`
+SDRLT_DRAW, BASELINE_DRAW = ("profile.search.sdrlt_candidates",), ("profile.baseline_candidates",)
+IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
+           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW for m in ("sfp", "stp")},
+           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW,
+           "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + ("profile.name",),
+           "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + ("profile.name",)}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
 #: stroke, so they never regrasp nor keep a pinch point of another stroke (`reproduce
 #: --reuse` copies them and runs the evaluation phase and the trials)
-CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS, "mdrlt2": REGRASP_SETTINGS}
+CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
+                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW}
 DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9
@@ -224,6 +231,10 @@ PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
 #: a nominal NTB cut (`choose_pins`; on the anchors and the testbed it changes MDRLT-2 on 7 of
 #: 24 multi-segment contours and gains on both sets, docs/learning.md)
 PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
+#: "pins" with the single-point methods' candidate counts of the Berkeley comparison: 30
+#: pinch points each for SFP, STP and SDRLT (as `paper`), where "pins" draws 10 and a
+#: multi-point search 20 per segment (two segments) or 10 (more)
+PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
 DEFAULT_PROFILE = "pins"
 
 
@@ -236,8 +247,8 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, shared=10,
-                           trained=10, paper=30)
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
+                           shared=10, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
