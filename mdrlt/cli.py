@@ -502,7 +502,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "the same, its policy a residual pull around a searched offset; residual: "
                     "regrasp, and a later stroke may keep the pinch point before it; pins: "
                     "residual, and MDRLT-2 welds only the fixed pins that help a nominal NTB "
-                    "cut (its setup phase's pin test); shared: "
+                    "cut (its setup phase's pin test); pins30: pins with 30 candidates for SFP, "
+                    "STP and SDRLT, as Berkeley's; shared: "
                     "candidates scored by the shared pinch-conditioned policy; trained: one "
                     "policy per candidate; paper: the seed's settings (docs/learning.md; "
                     f"default {DEFAULT_PROFILE})")

@@ -38,7 +38,8 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
 #: --reuse` copies them and runs the evaluation phase and the trials)
 CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
                      "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW}
-DEFAULT_CANDIDATES = 10  #: pinch-point candidates SFP and STP choose from (Berkeley: 30)
+#: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
+DEFAULT_CANDIDATES = 30
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
 UNSTABLE_PENALTY_MM2 = 1e9
 
@@ -227,15 +228,16 @@ PROFILES = {
 #: the default until 2026-12-22: "residual" with a regrasp before every stroke's own pinch
 #: point (the seed's MDRLT; MDRLT-1 then is not better than SDRLT, docs/learning.md)
 PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
-#: the default since 2026-12-22: "residual", and MDRLT-2 welds only the fixed pins that help
+#: the default of 2026-12-22: "residual", and MDRLT-2 welds only the fixed pins that help
 #: a nominal NTB cut (`choose_pins`; on the anchors and the testbed it changes MDRLT-2 on 7 of
 #: 24 multi-segment contours and gains on both sets, docs/learning.md)
 PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
-#: "pins" with the single-point methods' candidate counts of the Berkeley comparison: 30
-#: pinch points each for SFP, STP and SDRLT (as `paper`), where "pins" draws 10 and a
-#: multi-point search 20 per segment (two segments) or 10 (more)
+#: the default since 2026-12-22 (evening): "pins" with the single-point methods' candidate
+#: counts of the Berkeley comparison, 30 pinch points each for SFP, STP and SDRLT (as
+#: `paper`), where "pins" draws 10 and a multi-point search 20 per segment (two segments) or
+#: 10 (more): MDRLT-1's lead over SDRLT with "pins" was its larger draw (docs/learning.md)
 PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
-DEFAULT_PROFILE = "pins"
+DEFAULT_PROFILE = "pins30"
 
 
 def search_profile(profile: str | SearchProfile) -> SearchProfile:

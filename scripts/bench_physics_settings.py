@@ -58,7 +58,6 @@ from mdrlt.episode import CutPlan, Episode  # noqa: E402
 from mdrlt.fingerprint import code_fingerprint  # noqa: E402
 from mdrlt.methods import choose_order, select_pinch  # noqa: E402
 from mdrlt.policies import hold_still  # noqa: E402
-from mdrlt.registry import DEFAULT_CANDIDATES  # noqa: E402
 from mdrlt.sim import settled  # noqa: E402
 from mdrlt.sim.simulator import CuttingSim  # noqa: E402
 
@@ -329,8 +328,8 @@ def main():
                     help=f"default: all of {', '.join(BY_NAME)}")
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--candidates", type=int, default=DEFAULT_CANDIDATES,
-                    help="SFP pinch candidates (reference, once per contour)")
+    ap.add_argument("--candidates", type=int, default=10,  # as docs/physics-settings.md ran
+                    help="SFP pinch candidates (reference, once per contour; default 10)")
     ap.add_argument("--timing-contour", default="A")
     ap.add_argument("--steps", type=int, default=100, help="physics steps per timing repeat")
     ap.add_argument("--repeats", type=int, default=31)

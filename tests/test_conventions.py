@@ -150,6 +150,7 @@ def test_one_registry_of_methods_and_profiles_feeds_the_cli_search_and_reproduct
     search = p.parse_args(["search", "A", "--out", "x"])
     repro = p.parse_args(["reproduce", "--out", "x"])
     assert cut.method == registry.METHODS[0] and cut.candidates == registry.DEFAULT_CANDIDATES
+    assert registry.DEFAULT_CANDIDATES == registry.BASELINE_CANDIDATES[registry.DEFAULT_PROFILE]
     assert search.variant in registry.LEARNED and search.profile == registry.DEFAULT_PROFILE
     assert tuple(repro.methods) == registry.METHODS
     assert multipoint.PROFILES is registry.PROFILES and multipoint.VARIANTS == registry.LEARNED

@@ -257,6 +257,34 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
     assert write_reproduction._once(["a\nb", "b\nc"]) == "a\nb\nc"
 
 
+def test_a_method_reuses_results_that_only_other_methods_candidate_counts_change(
+        tmp_path, monkeypatch):
+    """SFP and STP draw `baseline_candidates` pinch points, SDRLT `sdrlt_candidates`, NTB and
+    the multi-point searches neither: a run with more single-point candidates takes NTB and
+    MDRLT-1 from one with fewer (equal to a fresh run's) and runs SFP and SDRLT again."""
+    more = replace(TINY, sdrlt_candidates=3)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(multipoint.PROFILES, "more", more)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "more", 3)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt", "mdrlt1")
+    kw = dict(trials=2, workers=1, config=SMALL, quiet=True)
+    old, new, fresh = tmp_path / "old", tmp_path / "new", tmp_path / "fresh"
+    experiments.reproduce(h, old, methods=methods, profile="tiny", **kw)
+    experiments.reproduce(h, new, methods=methods, profile="more", reuse=[old], **kw)
+    experiments.reproduce(h, fresh, methods=("ntb", "mdrlt1"), profile="more", **kw)
+    for m in ("ntb", "mdrlt1"):
+        got, ran = (json.loads(experiments.method_path(f, "H", m).read_text()) for f in (new, fresh))
+        assert got["reused_from"] == str(old) and "reused_from" not in ran, m
+        assert got["trials"] == ran["trials"] and got["pinch_points"] == ran["pinch_points"], m
+    for m in ("sfp", "sdrlt"):
+        assert "reused_from" not in json.loads(experiments.method_path(new, "H", m).read_text())
+    scored = [json.loads((experiments.search_path(f, "H", "sdrlt") / "selection.json")
+                         .read_text())["candidates_scored"] for f in (old, new)]
+    assert scored == [2, 3]
+
+
 def test_write_reproduction_refuses_a_folder_without_a_finished_summary(tmp_path):
     import sys
     from pathlib import Path
