@@ -31,6 +31,8 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
         rows = list(csv.DictReader(f))
     saved = json.loads((out / "summary.json").read_text())
     assert saved == json.loads(json.dumps(summary))
+    recorded = json.loads((out / "contours" / "H" / "settings.json").read_text())["versions"]
+    assert recorded["cpu"] and recorded["cpu"] == multipoint.cpu_model()  # results depend on it
     for f in (out / "contours").glob("*/*.json"):  # each method's seconds and CPU seconds
         if f.name != "settings.json":
             res = json.loads(f.read_text())

@@ -68,7 +68,20 @@ def versions() -> dict:
         commit = None
     return dict(mdrlt=mdrlt.__version__, mujoco=mujoco.__version__, torch=torch.__version__,
                 stable_baselines3=stable_baselines3.__version__,
-                sb3_contrib=sb3_contrib.__version__, git_commit=commit)
+                sb3_contrib=sb3_contrib.__version__, git_commit=commit, cpu=cpu_model())
+
+
+def cpu_model() -> str | None:
+    """The CPU's model name: trained policies (torch's kernels) differ across CPUs, the cuts do
+    not (docs/reliability.md)."""
+    import platform
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
 
 
 def _pt(mesh, v) -> list[float]:
