@@ -2,7 +2,8 @@
 
 Per shape: SDRLT against SFP (where SDRLT's selected pinch point is SFP's, the learned pull
 at SFP's point against holding it still; ratio of mean scores, and whether it is worse by
-more than SFP's trial spread). Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
+more than SFP's trial spread), and the constant offset SDRLT's finalist searched (its pull's
+base; how often it kept holding still). Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
 and how often it is best (ties count for each tied method), the learned methods' spreads,
 MDRLT-1 against SDRLT. Last, the gate trial by trial: how many of its selection trials each
 trained finalist won against its untrained start, for the policies kept and those refused.
@@ -36,6 +37,7 @@ def load(folders: list[Path]) -> dict:
             sel = finished(search_path(f, name, "sdrlt") / "selection.json")
             if len(res) == len(METHODS) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
+                res["sdrlt"]["base_offsets_mm"] = sel.get("base_offsets_mm")  # None: no search
                 for m in LEARNED:
                     res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
                 out[name] = res
@@ -81,14 +83,17 @@ def _counts(wins: list[int]) -> str:
 
 def per_shape(results: dict) -> tuple[list[str], dict]:
     lines = ["| shape | SFP mm² (± std) | SDRLT mm² | ratio | at SFP's pinch point | "
-             "policy kept |", "| --- | --- | --- | --- | --- | --- |"]
-    better, worse, ratios, same = 0, [], [], 0
+             "policy kept | base offset (mm) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    better, worse, ratios, same, still, searched = 0, [], [], 0, 0, 0
     for name, r in results.items():
         sfp, sd = r["sfp"], r["sdrlt"]
         ratio = sd["mean_symmetric_difference_mm2"] / sfp["mean_symmetric_difference_mm2"]
         at = sd["pinch_point"] == sfp["pinch_point"]
         kept = sd["policies"] != [None]  # None: the finalist's policy was not kept
         same += at
+        base = (sd.get("base_offsets_mm") or [None])[0]  # SDRLT: one stroke
+        searched += base is not None
+        still += base is not None and not any(base)
         ratios.append(ratio)
         better += ratio < 1
         if sd["mean_symmetric_difference_mm2"] - sfp["mean_symmetric_difference_mm2"] > \
@@ -97,11 +102,15 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
         lines.append(f"| {name} | {sfp['mean_symmetric_difference_mm2']:.1f} ± "
                      f"{sfp['std_symmetric_difference_mm2']:.1f} | "
                      f"{sd['mean_symmetric_difference_mm2']:.1f} | {ratio:.3f} | "
-                     f"{'yes' if at else 'no'} | {'yes' if kept else 'no (holds still)'} |")
+                     f"{'yes' if at else 'no'} | {'yes' if kept else 'no (holds still)'} | "
+                     f"{'–' if base is None else ', '.join(f'{x:g}' for x in base)} |")
     lines += ["", f"SDRLT better than SFP on {better} of {len(results)} shapes (at SFP's pinch "
               f"point on {same}), mean ratio {np.mean(ratios):.3f}; worse by more than SFP's "
               f"trial spread on {len(worse)}: {', '.join(worse) or 'none'}."]
-    return lines, dict(better=better, worse=worse)
+    if searched:
+        lines += ["", f"SDRLT's finalist's base-offset search kept holding still (0, 0) on "
+                  f"{still} of {searched} shapes."]
+    return lines, dict(better=better, worse=worse, held_still=still)
 
 
 def targets(results: dict) -> list[str]:

@@ -17,7 +17,7 @@ SHAPES = {"one": dict(ntb=(100, 10), sfp=(60, 4), stp=(70, 6), sdrlt=(50, 8), md
                       mdrlt1=(90, 4), mdrlt2=(80, 1))}
 
 
-def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",)):
+def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=None):
     for name, methods in SHAPES.items():
         d = root / "contours" / name
         (d / "search_sdrlt").mkdir(parents=True)
@@ -26,8 +26,10 @@ def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",)):
             (d / f"{m}.json").write_text(json.dumps(dict(
                 mean_symmetric_difference_mm2=mean, std_symmetric_difference_mm2=std,
                 pinch_point=pinch)))
-        (d / "search_sdrlt" / "selection.json").write_text(json.dumps(dict(
-            policies=list(policies))))
+        sel = dict(policies=list(policies))
+        if bases:  # the finalist's searched base offset, per shape
+            sel["base_offsets_mm"] = [bases[name]]
+        (d / "search_sdrlt" / "selection.json").write_text(json.dumps(sel))
     (root / "contours" / "unfinished").mkdir()  # no method finished: left out
 
 
@@ -49,9 +51,18 @@ def test_the_targets_are_computed_from_the_method_results(tmp_path):
 def test_sdrlt_against_sfp_counts_wins_and_losses_beyond_the_spread(tmp_path):
     write_run(tmp_path, policies=[None])
     lines, counts = lt.per_shape(lt.load([tmp_path]))
-    assert counts == dict(better=1, worse=["two"])  # 106 > 100 + 5
+    assert counts == dict(better=1, worse=["two"], held_still=0)  # 106 > 100 + 5
     assert any("| one |" in line and "no (holds still)" in line for line in lines)
     assert "at SFP's pinch point on 2" in lines[-1]
+    assert lines[2].endswith("| – |")  # no offset search recorded
+
+
+def test_the_base_offsets_sdrlt_searched_are_shown_and_holding_still_counted(tmp_path):
+    write_run(tmp_path, bases=dict(one=[0.0, 0.0], two=[2.0, -4.0]))
+    lines, counts = lt.per_shape(lt.load([tmp_path]))
+    assert counts["held_still"] == 1
+    assert any("| two |" in line and line.endswith("| 2, -4 |") for line in lines)
+    assert lines[-1] == "SDRLT's finalist's base-offset search kept holding still (0, 0) on 1 of 2 shapes."
 
 
 def refused(argv, monkeypatch, capsys) -> str:
