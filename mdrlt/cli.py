@@ -503,7 +503,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "regrasp, and a later stroke may keep the pinch point before it; pins: "
                     "residual, and MDRLT-2 welds only the fixed pins that help a nominal NTB "
                     "cut (its setup phase's pin test); pins30: pins with 30 candidates for SFP, "
-                    "STP and SDRLT, as Berkeley's; shared: "
+                    "STP and SDRLT, as Berkeley's; pull3: pins30, SDRLT training a pull for its "
+                    "3 best held-still candidates, keeping the one that cuts its selection "
+                    "trials best; shared: "
                     "candidates scored by the shared pinch-conditioned policy; trained: one "
                     "policy per candidate; paper: the seed's settings (docs/learning.md; "
                     f"default {DEFAULT_PROFILE})")

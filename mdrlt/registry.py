@@ -26,7 +26,9 @@ REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profil
 PIN_SETTINGS = ("profile.search.choose_pins",)
 #: ... and each method draws only its own candidates: SFP and STP `baseline_candidates`,
 #: SDRLT `sdrlt_candidates`, the multi-point searches `m_two` / `m_more`
-SDRLT_DRAW, BASELINE_DRAW = ("profile.search.sdrlt_candidates",), ("profile.baseline_candidates",)
+#: (and SDRLT its own finalists)
+SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
+BASELINE_DRAW = ("profile.baseline_candidates",)
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW for m in ("sfp", "stp")},
            "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW,
@@ -130,10 +132,15 @@ class SearchProfile:
     #: with which a nominal NTB cut scores best, ties keeping more (`methods.choose_pins`:
     #: 2^joints cuts); where it keeps none, MDRLT-2 is MDRLT-1 (docs/learning.md)
     choose_pins: bool = False
+    #: SDRLT trains its best this many candidates held still (0: `finalists`) and, with
+    #: more than one and selection trials, keeps the one that cuts its selection trials
+    #: best (its trained pull where the gate kept it, else holding still): the candidate
+    #: that cuts best held still is not always the one where a pull gains most
+    sdrlt_finalists: int = 0
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
                                                  "base_search": "grid", "keep_pinch": False,
-                                                 "choose_pins": False}
+                                                 "choose_pins": False, "sdrlt_finalists": 0}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -166,8 +173,12 @@ class SearchProfile:
         per_stroke = self.candidates(method, n_segments)
         strokes = 1 if method == "sdrlt" else n_segments
         if self.policy == "shared" or self.finalists:
-            per_stroke = min(per_stroke, self.finalists)
+            per_stroke = min(per_stroke, self.finalists_of(method))
         return per_stroke * strokes
+
+    def finalists_of(self, method: str) -> int:
+        """The finalists a method trains per stroke (`sdrlt_finalists` for SDRLT)."""
+        return (self.sdrlt_finalists or self.finalists) if method == "sdrlt" else self.finalists
 
     def combinations(self, per_stroke: int, n_segments: int) -> int:
         """At most how many combinations a multi-point search's evaluation phase cuts with
@@ -237,6 +248,11 @@ PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
 #: `paper`), where "pins" draws 10 and a multi-point search 20 per segment (two segments) or
 #: 10 (more): MDRLT-1's lead over SDRLT with "pins" was its larger draw (docs/learning.md)
 PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
+#: "pins30", where SDRLT trains a pull for its 3 best candidates held still, not 1, and keeps
+#: the one that cuts its 5 selection trials best: the best of 30 held still is often a point
+#: where no pull helps (its offset search kept holding still on 10 of 14 anchors,
+#: docs/learning.md)
+PROFILES["pull3"] = replace(PROFILES["pins30"], sdrlt_finalists=3)
 DEFAULT_PROFILE = "pins30"
 
 
@@ -250,7 +266,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           shared=10, trained=10, paper=30)
+                           pull3=30, shared=10, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,

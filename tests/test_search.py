@@ -88,6 +88,38 @@ def test_evaluation_phase_picks_the_best_known_combination(tmp_path, monkeypatch
     assert sel["combinations_bounded"] == (np.prod(sizes) > 4)
 
 
+def test_sdrlt_keeps_the_finalist_that_cuts_its_selection_trials_best(tmp_path, monkeypatch):
+    """`sdrlt_finalists`: SDRLT trains its 3 best candidates held still (MDRLT still 1 per
+    stroke) and keeps the one with the lowest selection mean, counting a refused finalist's
+    holding still; with one finalist the nominal score chooses, as before."""
+    trained = {0: (9.5, 20.0, 21.0), 1: (11.5, 14.0, 15.0), 2: (11.0, 18.0, 19.0)}
+
+    def fake_candidate(job):  # held still: candidate i scores 10 + i on the nominal sheet
+        i = job.index
+        if job.train is None:
+            return dict(index=i, score_mm2=10.0 + i, unstable=False)
+        score, sel, start = trained[i]  # 1 is refused: worse than its start on the nominal
+        return dict(index=i, score_mm2=score, unstable=False, selection_mm2=sel,
+                    untrained_selection_mm2=start)
+
+    monkeypatch.setattr(multipoint, "run_candidate", fake_candidate)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    one = replace(TINY, sdrlt_candidates=4, finalists=1, selection_trials=2)
+    three = replace(one, sdrlt_finalists=3)
+    assert three.policies_trained("sdrlt", 2) == 3 and three.policies_trained("mdrlt1", 2) == 2
+    assert "sdrlt_finalists" not in multipoint.record(one)  # runs recorded before it resume
+    c = load_contour("H")
+    for name, prof, pick, policy, by in (("one", one, 0, True, "nominal episode"),
+                                         ("three", three, 1, False, "selection trials")):
+        monkeypatch.setitem(multipoint.PROFILES, name, prof)
+        sel = multipoint.run_search(c, "sdrlt", tmp_path / name, name, config=SMALL, workers=1,
+                                    quiet=True)
+        man = json.loads((tmp_path / name / "manifest.json").read_text())
+        assert sel["pinch_points"] == [man["candidates"][0][pick]]
+        assert (sel["policies"] != [None]) == policy and sel["chosen_by"] == by
+        assert sel["candidates_trained"] == (3 if prof is three else 1)
+
+
 def test_a_later_stroke_may_keep_the_pinch_point_it_comes_after(tmp_path, monkeypatch):
     """`keep_pinch`: one more option per later stroke, outside the bound; a kept stroke holds
     the previous pinch point (no policy), and the final phase may choose it."""

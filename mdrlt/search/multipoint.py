@@ -207,14 +207,13 @@ def run_search(contour: Contour, variant: str, out_dir,
     trained = 0 if ranked else len(jobs)
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
-            per_stroke, prof.finalists, train, prof.selection_trials, prof.base_offsets(),
+            per_stroke, prof.finalists_of(variant), train, prof.selection_trials, prof.base_offsets(),
             prof.base_search, config, executor, workers, ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
     if whole:  # each candidate was already scored on the whole contour
-        ok = [(j, r) for j, r in per_stroke[0] if not r["unstable"]] or per_stroke[0]
-        best_job, best = min(ok, key=lambda jr: jr[1]["score_mm2"])
+        best_job, best, chosen_by = best_single(per_stroke[0])
         chosen, best_score = [best_job], best["score_mm2"]
         evaluated, bounded = len(per_stroke[0]), False
     else:
@@ -249,6 +248,7 @@ def run_search(contour: Contour, variant: str, out_dir,
         candidates_trained=trained, combinations_evaluated=evaluated,
         combinations_bounded=bounded,
         best_symmetric_difference_mm2=round(float(best_score), 3),
+        **(dict(chosen_by=chosen_by) if whole else {}),
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
     write_json(out / "selection.json", selection)
     return selection
@@ -299,7 +299,22 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
                 job = replace(job, task=replace(job.task,
                                                 base_offset_mm=tuple(res["base_offset_mm"])))
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
+        elif "untrained_selection_mm2" in res:  # refused: it holds still, as scored there
+            out[k][i] = (out[k][i][0], {**before, "selection_mm2": res["untrained_selection_mm2"]})
     return out, len(jobs)
+
+
+def best_single(scored: list) -> tuple:
+    """SDRLT's final phase: of its (job, result) candidates, the stable one that cuts best,
+    and by what: where more than one finalist was scored on selection trials, the one with
+    the lowest selection mean (what it cuts with: its kept pull, or holding still; every
+    other candidate, held still, cut worse on the nominal sheet), else the one with the
+    lowest nominal score."""
+    ok = [jr for jr in scored if not jr[1]["unstable"]] or scored
+    fins = [jr for jr in ok if "selection_mm2" in jr[1]]
+    if len(fins) > 1:
+        return (*min(fins, key=lambda jr: jr[1]["selection_mm2"]), "selection trials")
+    return (*min(ok, key=lambda jr: jr[1]["score_mm2"]), "nominal episode")
 
 
 def select_best(scores: list[float]) -> int:
