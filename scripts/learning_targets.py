@@ -8,7 +8,8 @@ and how often it is best (ties count for each tied method), the learned methods'
 MDRLT-1 against SDRLT. Last, the gate trial by trial: how many of its selection trials each
 trained finalist won against its untrained start, for the policies kept and those refused.
 Prints markdown; folders' contours are pooled (e.g. two halves of one evaluation run side by
-side).
+side). A folder run with some of the methods (`reproduce --methods`; NTB, SFP and SDRLT at
+least) gives the rows and targets those methods measure; the others are "not measured".
 
 Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b [--contours pts_3 pts_7]
 """
@@ -28,20 +29,30 @@ from mdrlt.rundir import finished
 from mdrlt.search.jobs import beats_start
 
 
+NEEDED = ("ntb", "sfp", "sdrlt")  #: the methods every target needs a contour to have
+
+
 def load(folders: list[Path]) -> dict:
-    """{contour: {method: result}} for every contour with all six methods finished; each
-    learned method's result gets its finalists' `gate` (`gate`)."""
+    """{contour: {method: result}} for every contour with NTB, SFP and SDRLT finished (and
+    whichever other methods finished there); each learned method's result gets its finalists'
+    `gate` (`gate`)."""
     out = {}
     for f in folders:
         for name, res in finished_methods(f).items():
             sel = finished(search_path(f, name, "sdrlt") / "selection.json")
-            if len(res) == len(METHODS) and sel is not None:
+            if all(m in res for m in NEEDED) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
                 res["sdrlt"]["base_offsets_mm"] = sel.get("base_offsets_mm")  # None: no search
                 for m in LEARNED:
-                    res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
+                    if m in res:
+                        res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
                 out[name] = res
     return out
+
+
+def methods_of(results: dict) -> list[str]:
+    """The methods every contour of `results` has, in `METHODS` order."""
+    return [m for m in METHODS if all(m in r for r in results.values())]
 
 
 def gate(search_dir: Path) -> list[dict]:
@@ -63,7 +74,8 @@ def gate_lines(results: dict) -> list[str]:
     """Selection trials won by the kept and the refused finalists, per method."""
     lines = ["| method | finalists | kept | trials won by the kept | by the refused |",
              "| --- | --- | --- | --- | --- |"]
-    for m in LEARNED:
+    learned = [m for m in LEARNED if m in methods_of(results)]
+    for m in learned:
         seen = {}  # a pinless MDRLT-2 repeats MDRLT-1's search: count each search once
         for name, r in results.items():
             seen[(name, r[m].get("same_as", m))] = r[m]["gate"]
@@ -72,7 +84,7 @@ def gate_lines(results: dict) -> list[str]:
         n = {g["trials"] for g in fins}
         lines.append(f"| {m} | {len(fins)} | {len(won[True])} | {_counts(won[True])} | "
                      f"{_counts(won[False])} |" + ("" if len(n) <= 1 else " (mixed trials)"))
-    n = sorted({g["trials"] for r in results.values() for m in LEARNED for g in r[m]["gate"]})
+    n = sorted({g["trials"] for r in results.values() for m in learned for g in r[m]["gate"]})
     return lines + ["", f"Won: of {'/'.join(map(str, n)) or 'no'} selection trials per finalist, "
                     "as many finalists (count × wins)."]
 
@@ -114,33 +126,43 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
 
 
 def targets(results: dict) -> list[str]:
-    gain, spread, best = {}, {}, {m: 0 for m in METHODS}
-    for m in METHODS:
+    """The method table and the issue's targets, of the methods every contour has (best-method
+    counts among them); a target that needs another method is "not measured"."""
+    methods = methods_of(results)
+    gain, spread, best = {}, {}, {m: 0 for m in methods}
+    for m in methods:
         g = [(r["ntb"]["mean_symmetric_difference_mm2"] - r[m]["mean_symmetric_difference_mm2"])
              / r["ntb"]["mean_symmetric_difference_mm2"] for r in results.values()]
         gain[m] = float(np.mean(g))
         spread[m] = float(np.mean([r[m]["std_symmetric_difference_mm2"]
                                    for r in results.values()]))
     for r in results.values():
-        low = min(r[m]["mean_symmetric_difference_mm2"] for m in METHODS)
-        for m in METHODS:
+        low = min(r[m]["mean_symmetric_difference_mm2"] for m in methods)
+        for m in methods:
             best[m] += r[m]["mean_symmetric_difference_mm2"] == low
     n = len(results)
     lines = ["| method | gain over NTB | best on | mean spread (mm²) |", "| --- | --- | --- | --- |"]
-    lines += [f"| {m} | {gain[m]:+.3f} | {best[m]} of {n} | {spread[m]:.1f} |" for m in METHODS]
-    lowest = min(LEARNED, key=spread.get)
-    checks = [
-        ("SDRLT ≥ SFP + .05", f"{gain['sdrlt']:+.3f} vs {gain['sfp']:+.3f}",
-         gain["sdrlt"] >= gain["sfp"] + 0.05),
-        ("MDRLT-2 ≥ .55", f"{gain['mdrlt2']:+.3f}", gain["mdrlt2"] >= 0.55),
+    lines += [f"| {m} | {gain[m]:+.3f} | {best[m]} of {n} | {spread[m]:.1f} |" for m in methods]
+    lowest = min((m for m in LEARNED if m in methods), key=spread.get)
+    checks = [  # (target, the methods it needs, measured, met)
+        ("SDRLT ≥ SFP + .05", (), lambda: (f"{gain['sdrlt']:+.3f} vs {gain['sfp']:+.3f}",
+                                           gain["sdrlt"] >= gain["sfp"] + 0.05)),
+        ("MDRLT-2 ≥ .55", ("mdrlt2",), lambda: (f"{gain['mdrlt2']:+.3f}",
+                                                gain["mdrlt2"] >= 0.55)),
         ("MDRLT-2 best on ≥ 10 of 14" + ("" if n == 14 else f" (here: ≥ {10 * n / 14:.1f} of {n})"),
-         f"{best['mdrlt2']} of {n}", best["mdrlt2"] >= 10 * n / 14),
-        ("MDRLT-2 lowest spread of the learned methods", f"lowest: {lowest}",
-         lowest == "mdrlt2"),
-        ("MDRLT-1 not above SDRLT by more than .05",
-         f"{gain['mdrlt1'] - gain['sdrlt']:+.3f}", gain["mdrlt1"] - gain["sdrlt"] <= 0.05)]
+         METHODS, lambda: (f"{best['mdrlt2']} of {n}", best["mdrlt2"] >= 10 * n / 14)),
+        ("MDRLT-2 lowest spread of the learned methods", LEARNED,
+         lambda: (f"lowest: {lowest}", lowest == "mdrlt2")),
+        ("MDRLT-1 not above SDRLT by more than .05", ("mdrlt1",),
+         lambda: (f"{gain['mdrlt1'] - gain['sdrlt']:+.3f}",
+                  gain["mdrlt1"] - gain["sdrlt"] <= 0.05))]
     lines += ["", "| target | measured | met? |", "| --- | --- | --- |"]
-    lines += [f"| {t} | {v} | {'met' if ok else 'missed'} |" for t, v, ok in checks]
+    for t, need, measure in checks:
+        if all(m in methods for m in need):
+            v, ok = measure()
+            lines.append(f"| {t} | {v} | {'met' if ok else 'missed'} |")
+        else:
+            lines.append(f"| {t} | – | not measured (not every method ran) |")
     return lines
 
 
@@ -154,7 +176,7 @@ def main():
     if args.contours:
         results = {k: v for k, v in results.items() if k in args.contours}
     if not results:
-        raise MdrltError("no contour with all six methods finished in " +
+        raise MdrltError("no contour with NTB, SFP and SDRLT finished in " +
                          ", ".join(map(str, args.folders)))
     shape_lines, _ = per_shape(results)
     print("\n".join([f"{len(results)} contours: {', '.join(results)}", ""] + shape_lines

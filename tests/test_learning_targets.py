@@ -17,8 +17,10 @@ SHAPES = {"one": dict(ntb=(100, 10), sfp=(60, 4), stp=(70, 6), sdrlt=(50, 8), md
                       mdrlt1=(90, 4), mdrlt2=(80, 1))}
 
 
-def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=None):
+def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=None,
+              only=None):
     for name, methods in SHAPES.items():
+        methods = {m: v for m, v in methods.items() if only is None or m in only}
         d = root / "contours" / name
         (d / "search_sdrlt").mkdir(parents=True)
         for m, (mean, std) in methods.items():
@@ -78,7 +80,7 @@ def refused(argv, monkeypatch, capsys) -> str:
 def test_folders_without_a_finished_contour_are_refused(tmp_path, monkeypatch, capsys):
     (tmp_path / "contours" / "pts_1").mkdir(parents=True)
     (tmp_path / "contours" / "pts_1" / "ntb.json").write_text("{damaged")  # not finished
-    assert "no contour with all six methods" in refused([str(tmp_path)], monkeypatch, capsys)
+    assert "no contour with NTB, SFP and SDRLT" in refused([str(tmp_path)], monkeypatch, capsys)
 
 
 def test_a_folder_that_is_not_a_reproduction_is_named(tmp_path, monkeypatch, capsys):
@@ -117,3 +119,19 @@ def test_the_gate_counts_selection_trials_won_by_kept_and_refused_finalists(tmp_
     assert rows["sdrlt"] == "| sdrlt | 2 | 1 | 1 × 3 | 1 × 2 |"
     assert rows["mdrlt1"] == "| mdrlt1 | 1 | 0 | – | 1 × 3 |"
     assert rows["mdrlt2"] == "| mdrlt2 | 0 | 0 | – | – |"
+
+
+def test_a_run_of_some_methods_measures_the_targets_it_can(tmp_path):
+    """NTB, SFP and SDRLT only: their rows and SDRLT's target; the MDRLT targets not measured,
+    and the best-method count among the methods that ran."""
+    write_run(tmp_path, only=("ntb", "sfp", "sdrlt"))
+    results = lt.load([tmp_path])
+    assert sorted(results) == ["one", "two"]
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in lt.targets(results)
+            if line.startswith("| ")}
+    assert "+0.485" in rows["sdrlt"] and "mdrlt2" not in rows
+    assert "1 of 2" in rows["sdrlt"] and "1 of 2" in rows["sfp"]  # best of the three
+    assert rows["SDRLT ≥ SFP + .05"].endswith("| missed |")
+    assert rows["MDRLT-2 ≥ .55"].endswith("| not measured (not every method ran) |")
+    assert rows["MDRLT-1 not above SDRLT by more than .05"].endswith("not every method ran) |")
+    assert lt.gate_lines(results)[2].startswith("| sdrlt |") and len(lt.gate_lines(results)) == 5
