@@ -243,17 +243,18 @@ PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
 #: a nominal NTB cut (`choose_pins`; on the anchors and the testbed it changes MDRLT-2 on 7 of
 #: 24 multi-segment contours and gains on both sets, docs/learning.md)
 PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
-#: the default since 2026-12-22 (evening): "pins" with the single-point methods' candidate
+#: the default from 2026-12-22 (evening) to 2026-12-23: "pins" with the single-point methods' candidate
 #: counts of the Berkeley comparison, 30 pinch points each for SFP, STP and SDRLT (as
 #: `paper`), where "pins" draws 10 and a multi-point search 20 per segment (two segments) or
 #: 10 (more): MDRLT-1's lead over SDRLT with "pins" was its larger draw (docs/learning.md)
 PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
-#: "pins30", where SDRLT trains a pull for its 3 best candidates held still, not 1, and keeps
-#: the one that cuts its 5 selection trials best: the best of 30 held still is often a point
-#: where no pull helps (its offset search kept holding still on 10 of 14 anchors,
-#: docs/learning.md)
+#: the default since 2026-12-23: "pins30", where SDRLT trains a pull for its 3 best
+#: candidates held still, not 1 (MDRLT: 1 per stroke), and keeps the one that cuts its 5
+#: selection trials best: the best of 30 held still is often a point where no pull helps
+#: (its offset search kept holding still on 10 of 14 anchors); on the 14 anchors SDRLT then
+#: gains .054 more than SFP, .024 with "pins30" (docs/learning.md)
 PROFILES["pull3"] = replace(PROFILES["pins30"], sdrlt_finalists=3)
-DEFAULT_PROFILE = "pins30"
+DEFAULT_PROFILE = "pull3"
 
 
 def search_profile(profile: str | SearchProfile) -> SearchProfile:
