@@ -243,8 +243,8 @@ PROFILES["regrasp"] = replace(PROFILES["residual"], keep_pinch=False)
 #: a nominal NTB cut (`choose_pins`; on the anchors and the testbed it changes MDRLT-2 on 7 of
 #: 24 multi-segment contours and gains on both sets, docs/learning.md)
 PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
-#: the default from 2026-12-22 (evening) to 2026-12-23: "pins" with the single-point methods' candidate
-#: counts of the Berkeley comparison, 30 pinch points each for SFP, STP and SDRLT (as
+#: the default from 2026-12-22 (evening) to 2026-12-23: "pins" with the single-point methods'
+#: candidate counts of the Berkeley comparison, 30 pinch points each for SFP, STP and SDRLT (as
 #: `paper`), where "pins" draws 10 and a multi-point search 20 per segment (two segments) or
 #: 10 (more): MDRLT-1's lead over SDRLT with "pins" was its larger draw (docs/learning.md)
 PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)

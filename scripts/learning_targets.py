@@ -144,7 +144,7 @@ def targets(results: dict) -> list[str]:
     lines = ["| method | gain over NTB | best on | mean spread (mm²) |", "| --- | --- | --- | --- |"]
     lines += [f"| {m} | {gain[m]:+.3f} | {best[m]} of {n} | {spread[m]:.1f} |" for m in methods]
     lowest = min((m for m in LEARNED if m in methods), key=spread.get)
-    checks = [  # (target, the methods it needs, measured, met)
+    checks = [  # (target, the methods it needs beside NEEDED, () -> (measured, met))
         ("SDRLT ≥ SFP + .05", (), lambda: (f"{gain['sdrlt']:+.3f} vs {gain['sfp']:+.3f}",
                                            gain["sdrlt"] >= gain["sfp"] + 0.05)),
         ("MDRLT-2 ≥ .55", ("mdrlt2",), lambda: (f"{gain['mdrlt2']:+.3f}",

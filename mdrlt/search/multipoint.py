@@ -207,8 +207,8 @@ def run_search(contour: Contour, variant: str, out_dir,
     trained = 0 if ranked else len(jobs)
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
-            per_stroke, prof.finalists_of(variant), train, prof.selection_trials, prof.base_offsets(),
-            prof.base_search, config, executor, workers, ray_address,
+            per_stroke, prof.finalists_of(variant), train, prof.selection_trials,
+            prof.base_offsets(), prof.base_search, config, executor, workers, ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
