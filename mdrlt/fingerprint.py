@@ -1,5 +1,5 @@
 """A fingerprint of the code and models that produce simulated results, for cache keys: a cache
-entry made by other physics (another commit, an edited model) is never reused."""
+entry made by other physics (another commit, an edited model, another MuJoCo) is never reused."""
 
 from __future__ import annotations
 
@@ -16,11 +16,13 @@ _PHYSICS = ("config.py", "episode.py", "scoring.py", "contours/contour.py",
 
 @functools.lru_cache(maxsize=1)
 def code_fingerprint() -> str:
-    """sha256 (16 hex digits) over the sources that decide a simulated cut (the physics, the
-    episode loop, contours and scoring) and the MJCF models."""
+    """sha256 (16 hex digits) over the MuJoCo version and the sources that decide a simulated
+    cut (the physics, the episode loop, contours and scoring) and the MJCF models."""
+    import mujoco
+
     from mdrlt.sim.scene import MODELS_DIR
 
-    h = hashlib.sha256()
+    h = hashlib.sha256(mujoco.__version__.encode())
     files = [f for part in _PHYSICS for f in sorted(_PACKAGE.glob(part))]
     files += sorted(Path(MODELS_DIR).rglob("*.xml"))
     for f in files:

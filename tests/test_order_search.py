@@ -140,4 +140,8 @@ def test_code_fingerprint_changes_with_the_physics_not_with_the_file_readers(tmp
     (pkg / "contours" / "io.py").write_text("# another reader\n")
     assert fingerprint.code_fingerprint.__wrapped__() == before
     (pkg / "sim" / "sheet.py").write_text("# other physics\n")
-    assert fingerprint.code_fingerprint.__wrapped__() != before
+    edited = fingerprint.code_fingerprint.__wrapped__()
+    assert edited != before
+    import mujoco
+    monkeypatch.setattr(mujoco, "__version__", "0.0.0")  # another physics engine
+    assert fingerprint.code_fingerprint.__wrapped__() != edited
