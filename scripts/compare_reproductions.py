@@ -16,6 +16,10 @@ same, and how long did each take? Prints one JSON object.
 - `method_s`: each method's seconds from the result files' times (since the method before it
   in the contour's order finished; NTB has no such mark), for the pairs finished in both;
   clock times of whatever else shared the machine;
+- `beyond_spread`: per method, the pairs finished in both whose mean moved by more than the
+  old side's trial std (the acceptance rule of docs/physics-settings.md: a cheaper physics
+  keeps every baseline's mean within the reference's spread), and `largest_shift_std`, the
+  largest |Δmean| / std per method;
 - `--markdown`: instead, the table of mean scores (mm²) old → new of the contours both sides
   finished.
 
@@ -77,6 +81,24 @@ def scores(result: dict) -> list[float]:
     return [t["symmetric_difference_mm2"] for t in result["trials"]]
 
 
+def shift_in_std(old: dict, new: dict) -> float:
+    """|Δ mean| over the old side's trial std (0 where both agree, inf where the std is 0)."""
+    gap = abs(new["mean_symmetric_difference_mm2"] - old["mean_symmetric_difference_mm2"])
+    std = old["std_symmetric_difference_mm2"]
+    return gap / std if std > 0 else (0.0 if gap == 0 else float("inf"))
+
+
+def spread(old: dict, new: dict, both: list) -> tuple[dict, dict]:
+    """({method: [contours beyond one old std]}, {method: largest shift in stds})."""
+    beyond, largest = {}, {}
+    for c, m in both:
+        k = shift_in_std(old[c, m], new[c, m])
+        largest[m] = round(max(largest.get(m, 0.0), k), 3)
+        if k > 1:
+            beyond.setdefault(m, []).append(c)
+    return beyond, largest
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--old", type=Path, nargs="+", required=True)
@@ -106,8 +128,10 @@ def main():
                    for m in METHODS} for side, res in (("old", old), ("new", new))}
     method_s = {side: {f"{c}/{m}": t[c, m] for c, m in both if (c, m) in old_t and
                        (c, m) in new_t} for side, t in (("old", old_t), ("new", new_t))}
+    beyond, largest = spread(old, new, both)
     print(json.dumps(dict(
         compared=len(both), identical=len(both) - len(different), different=different,
+        beyond_spread=beyond, largest_shift_std=largest,
         only_old=len(set(old) - set(new)), only_new=len(set(new) - set(old)),
         span_s=dict(old=old_span, new=new_span), folder_wall_s=dict(old=old_w, new=new_w),
         folder_cpu_s=dict(old=old_c, new=new_c),
