@@ -7,6 +7,7 @@ Usage: python scripts/write_reproduction.py DIR [DIR ...] [--out REPRODUCTION.md
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from mdrlt.config import CutConfig
@@ -30,6 +31,18 @@ def summary(folder: Path) -> dict:
     return s
 
 
+def made_with(folder: Path) -> str:
+    """", on MuJoCo V (CPU)" as the contours' settings records recorded it (the learned methods'
+    results depend on both), or "" where they do not say."""
+    versions = {json.dumps({k: (finished(p) or {}).get("versions", {}).get(k)
+                            for k in ("mujoco", "cpu")})
+                for p in (folder / "contours").glob("*/settings.json")}
+    if len(versions) != 1:
+        return ""
+    v = json.loads(versions.pop())
+    return f", on MuJoCo {v['mujoco']} ({v['cpu']})" if v["mujoco"] and v["cpu"] else ""
+
+
 def section(title: str, folder: Path) -> str:
     s = summary(folder)
     st, ov = s["settings"], s["overall"]
@@ -50,7 +63,7 @@ def section(title: str, folder: Path) -> str:
     return "\n".join([
         f"## {title}", "",
         f"Folder `{folder}`: profile `{st['profile']}`, {st['trials']} trials, seed {st['seed']}, "
-        f"contours {', '.join(s['contours'])}.", "",
+        f"contours {', '.join(s['contours'])}{made_with(folder)}.", "",
         *rows, "",
         "Ordering by mean score (worst to best): " + " < ".join(LABELS[m] for m in order)
         + f". Lowest spread: {LABELS[most_reliable]}.", "",

@@ -257,6 +257,10 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
         f"{head} --regrasp-s 0 --out {old}", f"{head} --reuse {old} --out {new}"]
     # a folder reused twice over (directly, and by a folder it reused) is made once
     assert write_reproduction._once(["a\nb", "b\nc"]) == "a\nb\nc"
+    # each table says which MuJoCo and CPU made it (the learned results depend on both)
+    import mujoco
+    assert write_reproduction.made_with(new) == \
+        f", on MuJoCo {mujoco.__version__} ({multipoint.cpu_model()})"
 
 
 def test_a_method_reuses_results_that_only_other_methods_candidate_counts_change(
