@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 from shapes import cli
@@ -89,14 +90,15 @@ def shift_in_std(old: dict, new: dict) -> float:
 
 
 def spread(old: dict, new: dict, both: list) -> tuple[dict, dict]:
-    """({method: [contours beyond one old std]}, {method: largest shift in stds})."""
+    """({method: [contours beyond one old std]}, {method: largest shift in stds, None where a
+    mean moved from a zero std}) (None, not inf: the output stays JSON)."""
     beyond, largest = {}, {}
     for c, m in both:
         k = shift_in_std(old[c, m], new[c, m])
-        largest[m] = round(max(largest.get(m, 0.0), k), 3)
+        largest[m] = max(largest.get(m, 0.0), k)
         if k > 1:
             beyond.setdefault(m, []).append(c)
-    return beyond, largest
+    return beyond, {m: round(k, 3) if math.isfinite(k) else None for m, k in largest.items()}
 
 
 def main():

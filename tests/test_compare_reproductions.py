@@ -18,6 +18,6 @@ def test_a_mean_moved_by_more_than_the_old_std_is_beyond_the_spread():
            ("A", "sfp"): result(40.0, 5.0), ("B", "sfp"): result(30.5, 0.0)}
     beyond, largest = cr.spread(old, new, sorted(old))
     assert beyond == {"ntb": ["B"], "sfp": ["B"]}  # 1.5 stds; any move from a zero std
-    assert largest == {"ntb": 1.5, "sfp": float("inf")}
+    assert largest == {"ntb": 1.5, "sfp": None}  # unbounded, and JSON has no inf
     assert cr.shift_in_std(old["A", "ntb"], new["A", "ntb"]) == 0.9
     assert cr.shift_in_std(old["A", "sfp"], new["A", "sfp"]) == 0.0
