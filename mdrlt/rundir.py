@@ -5,8 +5,10 @@ A run directory (train, search, one contour of a reproduction) holds a settings 
 (`settings.json`; a training run's is its `config.json`). A new or empty folder gets one; a
 folder that recorded the same settings resumes; one that recorded others is refused with
 `MdrltError` naming the differing keys, before anything there changes, unless `overwrite`
-empties it first. The code's versions are recorded too, but not compared (a new commit may
-resume an old run). A folder with files but no record is no run directory and never emptied.
+empties it first. The code's versions are recorded too; of them only the physics engine's
+(`COMPARED_VERSIONS`) is compared: a new commit of mdrlt, torch or SB3 may resume an old run,
+another MuJoCo moves every episode's result. A folder with files but no record is no run
+directory and never emptied.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ import numpy as np
 from mdrlt.errors import MdrltError
 
 SETTINGS = "settings.json"
-IGNORED = ("versions",)  #: recorded, not compared
+#: of a record's `versions`, the ones compared where both records hold them
+COMPARED_VERSIONS = ("mujoco",)
 _MISSING = object()
 #: what `mdrlt cut --run` reads from a search directory
 SEARCH_RECORDS = {"selection.json": ("variant", "contour", "pinch_points", "policies"),
@@ -158,13 +161,34 @@ def contour_settings(contour, **settings) -> dict:
 
 
 def differences(recorded, settings, prefix: str = "") -> list[str]:
-    """Dotted keys whose values differ (nested dicts compared key by key)."""
+    """Dotted keys whose values differ (nested dicts compared key by key); of two records'
+    `versions`, only the `COMPARED_VERSIONS` both hold."""
     if not (isinstance(recorded, dict) and isinstance(settings, dict)):
         return [] if recorded == settings else [prefix]
+    if not prefix:
+        recorded, settings = _compared_versions(recorded, settings)
     keys = sorted(set(recorded) | set(settings), key=str)
-    return [d for k in keys if not (prefix == "" and k in IGNORED)
+    return [d for k in keys
             for d in differences(recorded.get(k, _MISSING), settings.get(k, _MISSING),
                                  f"{prefix}{k}" if not prefix else f"{prefix}.{k}")]
+
+
+def _compared_versions(a: dict, b: dict) -> tuple[dict, dict]:
+    """Both records with their `versions` cut to the `COMPARED_VERSIONS` both recorded (a
+    record made before a version was recorded is not refused for it)."""
+    va, vb = (r.get("versions") if isinstance(r.get("versions"), dict) else {} for r in (a, b))
+    both = [k for k in COMPARED_VERSIONS if k in va and k in vb]
+
+    def cut(r: dict, v: dict) -> dict:
+        out = {k: x for k, x in r.items() if k != "versions"}
+        return {**out, "versions": {k: v[k] for k in both}} if both else out
+    return cut(a, va), cut(b, vb)
+
+
+def current(settings: dict) -> dict:
+    """`settings` as a record made now holds them: with this process's `versions`."""
+    from mdrlt.search.multipoint import versions
+    return {**settings, "versions": versions()}
 
 
 def _describe(keys: list[str], recorded: dict, settings: dict) -> str:
@@ -191,6 +215,7 @@ def _problem(folder: Path, settings: dict, name: str) -> tuple[str, bool] | None
         recorded = read_record(record)
     except MdrltError as e:
         return f"{e}", True
+    settings = current(settings)
     diff = differences(recorded, settings)
     return (f"holds a run with other settings: {_describe(diff, recorded, settings)}", True) \
         if diff else None
@@ -199,7 +224,6 @@ def _problem(folder: Path, settings: dict, name: str) -> tuple[str, bool] | None
 def claim(runs: Mapping[Path, dict], overwrite: bool = False, name: str = SETTINGS):
     """Make each folder of `runs` a run directory of its settings (see the module docstring);
     every folder is checked before any is changed."""
-    from mdrlt.search.multipoint import versions
     settings = {Path(d): json.loads(json.dumps(s)) for d, s in runs.items()}
     problems = {d: _problem(d, s, name) for d, s in settings.items()}
     for d, problem in problems.items():
@@ -215,7 +239,7 @@ def claim(runs: Mapping[Path, dict], overwrite: bool = False, name: str = SETTIN
                 shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
         d.mkdir(parents=True, exist_ok=True)
         if problems[d] is not None or not (d / name).exists():
-            write_json(d / name, {**s, "versions": versions()})
+            write_json(d / name, current(s))
 
 
 #: the keys of a reproduction contour's settings record that describe its contour; the rest
@@ -230,7 +254,8 @@ def check_reproduction(out: Path, settings: dict, overwrite: bool = False, name:
     folder = Path(out) / "contours"
     if overwrite or not folder.is_dir():
         return
-    shared = {k: v for k, v in json.loads(json.dumps(settings)).items() if k not in CONTOUR_KEYS}
+    shared = {k: v for k, v in current(json.loads(json.dumps(settings))).items()
+              if k not in CONTOUR_KEYS}
     for record in sorted(folder.glob(f"*/{name}")):
         try:
             recorded = {k: v for k, v in read_record(record).items() if k not in CONTOUR_KEYS}

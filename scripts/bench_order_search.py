@@ -17,6 +17,7 @@ import argparse
 import glob
 import json
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -31,7 +32,8 @@ from mdrlt.methods import choose_order
 from mdrlt.order_search import DEFAULT_BEAM_WIDTH, DEFAULT_POLISH, beam_search
 from mdrlt.sim.simulator import CuttingSim
 
-ANCHORS = Path(__file__).resolve().parents[2] / "shared" / "anchor-contours"
+sys.path.insert(0, str(Path(__file__).parent))
+from shapes import ANCHORS  # noqa: E402
 
 
 def zigzag(n: int, amplitude_mm: float = 30.0) -> Contour:
@@ -49,7 +51,11 @@ def flower() -> Contour:
 
 
 def both_contours(names) -> list[Contour]:
-    """Testbed and anchor contours with 3-4 segments (or those named)."""
+    """Testbed and anchor contours with 3-4 segments (or those named); says so on stderr
+    where there are no anchors."""
+    if not ANCHORS.is_dir():
+        print(f"bench_order_search: no anchor contours at {ANCHORS} (set MDRLT_ANCHORS): "
+              "the testbed's only", file=sys.stderr)
     cands = list(get_testbed().values()) + [load_contour(f) for f in
                                             sorted(glob.glob(str(ANCHORS / "*.npz")))]
     if names:
@@ -155,7 +161,8 @@ def main():
         if args.six_vertices:
             small = config.with_sheet(vertices=(args.six_vertices, args.six_vertices))
             six.append(run_pair(c, small, args.widths, args.polish))
-    print(json.dumps(dict(widths=args.widths, both=rows, summary=summary(rows, args.widths),
+    print(json.dumps(dict(widths=args.widths, anchors=str(ANCHORS) if ANCHORS.is_dir() else None,
+                          both=rows, summary=summary(rows, args.widths),
                           six=six, six_summary=summary(six, args.widths),
                           six_beam_wall_s={f"{r['contour']}@{r['vertices'][0]}": [
                               b["wall_s"] for b in r["beam"]] for r in six},

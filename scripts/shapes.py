@@ -1,13 +1,17 @@
 """Shared by the calibration scripts: which contours to run (`anchors` = the 14 Berkeley shapes
-in ../shared/anchor-contours), Berkeley's published per-shape gains, and resumable JSON lines."""
+in ../shared/anchor-contours beside the checkout, or the folder $MDRLT_ANCHORS names: a
+worktree elsewhere has none beside it), Berkeley's published per-shape gains, and resumable
+JSON lines."""
 
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 
-ANCHORS = Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contours"
+ANCHORS = Path(os.environ.get("MDRLT_ANCHORS") or
+               Path(__file__).resolve().parents[1].parent / "shared" / "anchor-contours")
 
 
 def contour_paths(names: list[str]) -> list[str]:
@@ -22,7 +26,7 @@ def contour_paths(names: list[str]) -> list[str]:
             out.append(name)
             continue
         if not ANCHORS.is_dir():
-            raise SystemExit(f"no anchor contours at {ANCHORS}")
+            raise SystemExit(f"no anchor contours at {ANCHORS} (set MDRLT_ANCHORS)")
         out += sorted(map(str, ANCHORS.glob("*.npz")), key=lambda p: int(re.sub(r"\D", "", Path(p).stem)))
     return out
 

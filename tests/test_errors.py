@@ -14,6 +14,7 @@ from mdrlt.cli import _xy, main
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.experiments import profile_settings
+from mdrlt.errors import MdrltError
 from mdrlt.rundir import claim, contour_settings
 from mdrlt.train import readable
 
@@ -175,6 +176,47 @@ def test_search_refuses_other_settings(tmp_path, capsys):
     code, err = run(["search", "H", "--profile", "quick", "--seed", "1", "--out", str(out)], capsys)
     assert_one_line(code, err, "seed (0 there, 1 now)")
     assert snapshot(out) == before
+
+
+def test_a_run_of_another_mujoco_is_refused_and_other_versions_resume(tmp_path, capsys):
+    """Another MuJoCo moves every episode's result: a folder recorded under one is neither
+    resumed (search, reproduce) nor reused; a new commit or torch resumes, and so does a
+    record made before versions were recorded."""
+    import mujoco
+
+    from mdrlt.experiments import reusable
+    from mdrlt.rundir import check_reproduction
+    out = tmp_path / "s"
+    settings = contour_settings(load_contour("H"), variant="mdrlt2", seed=0,
+                                profile=profile_settings("quick"), config=Config().to_dict())
+    claim({out: settings})
+    record = json.loads((out / "settings.json").read_text())
+    assert record["versions"]["mujoco"] == mujoco.__version__
+
+    def recorded(**versions):
+        (out / "settings.json").write_text(json.dumps(
+            {**record, "versions": {**record["versions"], **versions}}))
+
+    recorded(git_commit="0" * 40, torch="0.0", cpu="another")
+    claim({out: settings})  # resumes
+    recorded(mujoco="3.0.0")
+    before = snapshot(out)
+    code, err = run(["search", "H", "--profile", "quick", "--seed", "0", "--out", str(out)],
+                    capsys)
+    assert_one_line(code, err, f'versions.mujoco ("3.0.0" there, "{mujoco.__version__}" now)')
+    assert snapshot(out) == before
+    repro = tmp_path / "r"
+    (repro / "contours").mkdir(parents=True)
+    out.rename(repro / "contours" / "H")
+    with pytest.raises(MdrltError, match="versions.mujoco"):
+        check_reproduction(repro, {k: v for k, v in settings.items()})
+    old, mine = record, json.loads(json.dumps({**record, "versions": {
+        **record["versions"], "mujoco": "3.0.0"}}))
+    assert reusable("ntb", old, old) and not reusable("ntb", old, mine)
+    unversioned = {k: v for k, v in record.items() if k != "versions"}
+    assert reusable("ntb", unversioned, mine)
+    (repro / "contours" / "H" / "settings.json").write_text(json.dumps(unversioned))
+    claim({repro / "contours" / "H": settings})  # made before versions were recorded
 
 
 def test_reproduce_refuses_other_settings_and_redoes_damaged_results(tmp_path, capsys):

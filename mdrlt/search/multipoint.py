@@ -44,7 +44,7 @@ from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run,
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score, \
     search_profile
-from mdrlt.rundir import record, write_json
+from mdrlt.rundir import current, differences, read_record, record, write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
 
@@ -176,13 +176,14 @@ def run_search(contour: Contour, variant: str, out_dir,
         shared = policy_file(prof.shared_policy or pretrained_policy())
         manifest["shared_policy_sha256"] = sha256(shared)
     path = out / "manifest.json"
+    mine = current(json.loads(json.dumps(manifest)))
     if path.exists():
-        old = json.loads(path.read_text())
-        old.pop("versions", None)
-        if old != json.loads(json.dumps(manifest)):
-            raise MdrltError(f"{out}: holds a search with other settings; use another --out")
+        diff = differences(read_record(path), mine)
+        if diff:
+            raise MdrltError(f"{out}: holds a search with other settings "
+                             f"({', '.join(diff[:6])}); use another --out")
     else:
-        write_json(path, {**manifest, "versions": versions()})
+        write_json(path, mine)
 
     train = prof.train_config(seed)
     whole = variant == "sdrlt"
