@@ -5,7 +5,8 @@ Env steps per second (all envs together, auto-resets included, random actions) f
 and 2 one after the other (DummyVecEnv); medians over repeats, measured interleaved so that
 load from other processes hits every kind alike. `physics_2_threads_speedup` (bare mj_step
 on 2 sheets in 2 threads over 1) is the ceiling the machine offered during the run: on a
-shared machine it drops well below 2 when others use the cores. The task is the training default: the
+shared machine it drops well below 2 when others use the cores; `physics_2_processes_speedup`
+is the same in 2 forked processes, so the two kinds' ceilings can be told apart. The task is the training default: the
 nominal sheet (so resets come from the settled-state cache), contour A, one pinch point.
 
 Usage: python scripts/bench_vecenv.py [--steps 300] [--repeats 3] [--contour A]
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import statistics
 import threading
@@ -47,27 +49,55 @@ def rate(contour, task, n_envs: int, kind: str, steps: int, seed: int) -> float:
     return r
 
 
-def physics_speedup(steps: int = 200) -> float:
-    """mj_step/s of 2 settled sheets in 2 threads over 1 sheet in this thread."""
-    sims = [CuttingSim(Config().nominal()) for _ in range(2)]
-    for sim in sims:
-        sim.grasp((50.0, 58.3))
-        sim.settle()
+def _settled_sheet() -> CuttingSim:
+    sim = CuttingSim(Config().nominal())
+    sim.grasp((50.0, 58.3))
+    sim.settle()
+    return sim
 
-    def run(sim):
-        for _ in range(steps):
-            mujoco.mj_step(sim.model, sim.data)
 
+def _run(sim: CuttingSim, steps: int):
+    for _ in range(steps):
+        mujoco.mj_step(sim.model, sim.data)
+
+
+def _forked(go, queue, steps: int):
+    sim = _settled_sheet()
+    queue.put("ready")
+    go.wait()
+    _run(sim, steps)
+    queue.put("done")
+
+
+def physics_speedup(steps: int = 600) -> tuple[float, float]:
+    """mj_step/s of 2 settled sheets in 2 threads, and in 2 forked processes, over 1 sheet in
+    this thread."""
+    sims = [_settled_sheet() for _ in range(2)]
     t = time.perf_counter()
-    run(sims[0])
+    _run(sims[0], steps)
     one = time.perf_counter() - t
-    threads = [threading.Thread(target=run, args=(sim,)) for sim in sims]
+    threads = [threading.Thread(target=_run, args=(sim, steps)) for sim in sims]
     t = time.perf_counter()
     for th in threads:
         th.start()
     for th in threads:
         th.join()
-    return 2 * one / (time.perf_counter() - t)
+    in_threads = 2 * one / (time.perf_counter() - t)
+    ctx = multiprocessing.get_context("fork")
+    go, queue = ctx.Event(), ctx.Queue()
+    procs = [ctx.Process(target=_forked, args=(go, queue, steps)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    for _ in procs:
+        queue.get()  # built and settled
+    t = time.perf_counter()
+    go.set()
+    for _ in procs:
+        queue.get()
+    in_processes = 2 * one / (time.perf_counter() - t)
+    for p in procs:
+        p.join()
+    return in_threads, in_processes
 
 
 def main():
@@ -81,9 +111,11 @@ def main():
     contour = load_contour(args.contour)
     task = TensionTaskConfig(pinch_mm=(50.0, 58.3), config=Config().nominal())
     runs = {k: [] for k in KINDS}
-    ceiling = []
+    ceiling, ceiling_procs = [], []
     for r in range(args.repeats):
-        ceiling.append(physics_speedup())
+        in_threads, in_processes = physics_speedup()
+        ceiling.append(in_threads)
+        ceiling_procs.append(in_processes)
         for name, (n, kind) in KINDS.items():
             runs[name].append(rate(contour, task, n, kind, args.steps, seed=r))
     med = {k: statistics.median(v) for k, v in runs.items()}
@@ -93,6 +125,7 @@ def main():
                env_steps_per_s={k: round(v, 1) for k, v in med.items()},
                speedup_over_1_env={k: round(v / one, 3) for k, v in med.items() if k != "1_env"},
                physics_2_threads_speedup=round(statistics.median(ceiling), 3),
+               physics_2_processes_speedup=round(statistics.median(ceiling_procs), 3),
                all_runs={k: [round(x, 1) for x in v] for k, v in runs.items()})
     print(json.dumps(out))
 
