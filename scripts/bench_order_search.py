@@ -20,9 +20,9 @@ import os
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
+from shapes import ANCHORS
 
 from mdrlt.config import Config
 from mdrlt.contours import Contour, get_testbed, load_contour, plan_path, split_segments
@@ -31,9 +31,6 @@ from mdrlt.episode import CutPlan, Episode
 from mdrlt.methods import choose_order
 from mdrlt.order_search import DEFAULT_BEAM_WIDTH, DEFAULT_POLISH, beam_search
 from mdrlt.sim.simulator import CuttingSim
-
-sys.path.insert(0, str(Path(__file__).parent))
-from shapes import ANCHORS  # noqa: E402
 
 
 def zigzag(n: int, amplitude_mm: float = 30.0) -> Contour:

@@ -49,6 +49,9 @@ def rate(contour, task, n_envs: int, kind: str, steps: int, seed: int) -> float:
     return r
 
 
+_CHILD_TIMEOUT_S = 600.0  #: a forked sheet that has not reported by then has failed
+
+
 def _settled_sheet() -> CuttingSim:
     sim = CuttingSim(Config().nominal())
     sim.grasp((50.0, 58.3))
@@ -88,15 +91,21 @@ def physics_speedup(steps: int = 600) -> tuple[float, float]:
     procs = [ctx.Process(target=_forked, args=(go, queue, steps)) for _ in range(2)]
     for p in procs:
         p.start()
-    for _ in procs:
-        queue.get()  # built and settled
-    t = time.perf_counter()
-    go.set()
-    for _ in procs:
-        queue.get()
-    in_processes = 2 * one / (time.perf_counter() - t)
-    for p in procs:
-        p.join()
+    try:
+        for _ in procs:
+            queue.get(timeout=_CHILD_TIMEOUT_S)  # built and settled
+        t = time.perf_counter()
+        go.set()
+        for _ in procs:
+            queue.get(timeout=_CHILD_TIMEOUT_S)
+        in_processes = 2 * one / (time.perf_counter() - t)
+    except BaseException:  # a child that failed (or Ctrl-C) leaves no process behind
+        for p in procs:
+            p.terminate()
+        raise
+    finally:
+        for p in procs:
+            p.join()
     return in_threads, in_processes
 
 
