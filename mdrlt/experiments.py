@@ -36,8 +36,8 @@ from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, D
                             IGNORES, LABELS, LEARNED, METHODS, PROFILES, SearchProfile,
                             method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
-from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, differences, finished,
-                          lock, locked, record, unlock, write_json)
+from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, current, differences,
+                          finished, lock, locked, record, unlock, write_json)
 
 
 def resolve_contours(specs: list[str]) -> list[Contour]:
@@ -126,8 +126,9 @@ def reusable(method: str, recorded: dict, settings: dict, ignores: dict = IGNORE
 
 def _reusable_from(contour: str, method: str, mine: dict | None, folders, ok):
     """(folder, its result) for each of the `folders` with a finished result of `method` on
-    `contour` whose settings `ok(method, theirs, mine)` accepts (`mine` as JSON records it)."""
-    mine = None if mine is None else json.loads(json.dumps(mine))
+    `contour` whose settings `ok(method, theirs, mine)` accepts (`mine` as a record made now
+    holds it: with this process's versions, so no result of another MuJoCo is taken)."""
+    mine = None if mine is None else current(json.loads(json.dumps(mine)))
     for folder in folders if mine is not None else ():
         res = finished(method_path(folder, contour, method))
         theirs = finished(Path(folder) / "contours" / contour / SETTINGS)

@@ -184,7 +184,7 @@ def test_a_run_of_another_mujoco_is_refused_and_other_versions_resume(tmp_path, 
     record made before versions were recorded."""
     import mujoco
 
-    from mdrlt.experiments import reusable
+    from mdrlt.experiments import reusable, reuse_kind
     from mdrlt.rundir import check_reproduction
     out = tmp_path / "s"
     settings = contour_settings(load_contour("H"), variant="mdrlt2", seed=0,
@@ -213,6 +213,11 @@ def test_a_run_of_another_mujoco_is_refused_and_other_versions_resume(tmp_path, 
     old, mine = record, json.loads(json.dumps({**record, "versions": {
         **record["versions"], "mujoco": "3.0.0"}}))
     assert reusable("ntb", old, old) and not reusable("ntb", old, mine)
+    # what `reproduce --reuse` (and its --dry-run estimate, from unrecorded settings) takes
+    (repro / "contours" / "H" / "ntb.json").write_text(json.dumps({"trials": [1.0]}))
+    assert reuse_kind("H", "ntb", settings, [repro]) is None  # recorded under "3.0.0"
+    (repro / "contours" / "H" / "settings.json").write_text(json.dumps(record))
+    assert reuse_kind("H", "ntb", settings, [repro]) == "result"
     unversioned = {k: v for k, v in record.items() if k != "versions"}
     assert reusable("ntb", unversioned, mine)
     (repro / "contours" / "H" / "settings.json").write_text(json.dumps(unversioned))

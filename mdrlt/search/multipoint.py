@@ -21,6 +21,7 @@ a finalist's base offset search, where its profile has one, in `train_base.json`
 
 from __future__ import annotations
 
+import functools
 import itertools
 import json
 import shutil
@@ -55,6 +56,12 @@ KEEP = -1  #: a stroke's pick that keeps the previous stroke's pinch point (`kee
 
 
 def versions() -> dict:
+    """The versions of the code this process runs (and its CPU), as run records hold them."""
+    return dict(_versions())
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> dict:
     import mujoco
     import sb3_contrib
     import stable_baselines3
