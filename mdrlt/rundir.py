@@ -191,7 +191,8 @@ def current(settings: dict) -> dict:
     return {**settings, "versions": versions()}
 
 
-def _describe(keys: list[str], recorded: dict, settings: dict) -> str:
+def describe(keys: list[str], recorded: dict, settings: dict) -> str:
+    """The differing `keys` for a message: each with both values where they are short."""
     def value(obj, key):
         for part in key.split("."):
             obj = obj.get(part, _MISSING) if isinstance(obj, dict) else _MISSING
@@ -217,7 +218,7 @@ def _problem(folder: Path, settings: dict, name: str) -> tuple[str, bool] | None
         return f"{e}", True
     settings = current(settings)
     diff = differences(recorded, settings)
-    return (f"holds a run with other settings: {_describe(diff, recorded, settings)}", True) \
+    return (f"holds a run with other settings: {describe(diff, recorded, settings)}", True) \
         if diff else None
 
 
@@ -264,7 +265,7 @@ def check_reproduction(out: Path, settings: dict, overwrite: bool = False, name:
         diff = differences(recorded, shared)
         if diff:
             raise MdrltError(f"{out}: holds a reproduction with other settings: "
-                             f"{_describe(diff, recorded, shared)}; use another --out, or "
+                             f"{describe(diff, recorded, shared)}; use another --out, or "
                              "--overwrite to start over")
 
 

@@ -209,7 +209,7 @@ def test_a_run_of_another_mujoco_is_refused_and_other_versions_resume(tmp_path, 
     (repro / "contours").mkdir(parents=True)
     out.rename(repro / "contours" / "H")
     with pytest.raises(MdrltError, match="versions.mujoco"):
-        check_reproduction(repro, {k: v for k, v in settings.items()})
+        check_reproduction(repro, settings)
     old, mine = record, json.loads(json.dumps({**record, "versions": {
         **record["versions"], "mujoco": "3.0.0"}}))
     assert reusable("ntb", old, old) and not reusable("ntb", old, mine)
@@ -222,6 +222,31 @@ def test_a_run_of_another_mujoco_is_refused_and_other_versions_resume(tmp_path, 
     assert reusable("ntb", unversioned, mine)
     (repro / "contours" / "H" / "settings.json").write_text(json.dumps(unversioned))
     claim({repro / "contours" / "H": settings})  # made before versions were recorded
+
+
+def test_a_search_manifest_of_another_mujoco_is_refused(tmp_path, monkeypatch):
+    """The search's own manifest (a second line behind its run directory) names what differs;
+    a manifest of another commit is resumed."""
+    from mdrlt.search import multipoint
+    planned = {"order": [0], "reversed": False, "fixed_pins": [], "candidates": [[[50, 50]]]}
+    monkeypatch.setattr(multipoint, "plan_search", lambda *a: dict(planned))
+    out = tmp_path / "s"
+    out.mkdir()
+    now = multipoint.versions()
+    manifest = out / "manifest.json"
+    manifest.write_text(json.dumps({**planned, "versions": {**now, "mujoco": "3.0.0"}}))
+    with pytest.raises(MdrltError, match=r'versions.mujoco \("3.0.0" there'):
+        multipoint.run_search(load_contour("H"), "mdrlt1", out, "quick", quiet=True)
+
+    class Resumed(Exception):
+        pass
+
+    def resumed(*a, **k):
+        raise Resumed
+    monkeypatch.setattr(multipoint.SearchProfile, "train_config", resumed)
+    manifest.write_text(json.dumps({**planned, "versions": {**now, "git_commit": "0" * 40}}))
+    with pytest.raises(Resumed):  # past the check, on to training
+        multipoint.run_search(load_contour("H"), "mdrlt1", out, "quick", quiet=True)
 
 
 def test_reproduce_refuses_other_settings_and_redoes_damaged_results(tmp_path, capsys):

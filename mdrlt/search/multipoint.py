@@ -45,7 +45,7 @@ from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run,
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score, \
     search_profile
-from mdrlt.rundir import current, differences, read_record, record, write_json
+from mdrlt.rundir import current, describe, differences, read_record, record, write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
 
@@ -185,10 +185,10 @@ def run_search(contour: Contour, variant: str, out_dir,
     path = out / "manifest.json"
     mine = current(json.loads(json.dumps(manifest)))
     if path.exists():
-        diff = differences(read_record(path), mine)
-        if diff:
-            raise MdrltError(f"{out}: holds a search with other settings "
-                             f"({', '.join(diff[:6])}); use another --out")
+        old = read_record(path)
+        if diff := differences(old, mine):
+            raise MdrltError(f"{out}: holds a search with other settings: "
+                             f"{describe(diff, old, mine)}; use another --out")
     else:
         write_json(path, mine)
 
