@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 
 from mdrlt.contours import Contour
-from mdrlt.envs.pool import TaskPool
+from mdrlt.envs.pool import MIN_SCALE_MM2, TaskPool
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.errors import MdrltError
 from mdrlt.registry import ALGORITHMS, MOST_LIKELY_ACTION
@@ -263,14 +263,19 @@ def _save_checkpoint(model, out: Path, it: int):
 
 
 class _NominalScorer:
-    """`keep="best"`: the most likely action's score (mm²) on the training task's nominal
-    episode (a pool's: the mean over its tasks) per iteration, kept in
-    `nominal_scores.json` so that a resumed run chooses among all its checkpoints."""
+    """`keep="best"`: the most likely action's score on the training task's nominal episode
+    per iteration, in mm² (a pool's: the mean over its tasks of each task's score in percent
+    of holding still, as its rewards are scaled, so that large tasks do not choose for the
+    small ones), kept in `nominal_scores.json` so that a resumed run chooses among all its
+    checkpoints."""
 
     def __init__(self, contour, task, out: Path):
-        tasks = contour.tasks if isinstance(contour, TaskPool) else ((contour, task),)
+        pooled = isinstance(contour, TaskPool)
+        tasks = contour.tasks if pooled else ((contour, task),)
         self.env = TaskPool(tuple((c, replace(t, config=t.config.nominal()))
                                   for c, t in tasks), scale_rewards=False).make_env()
+        self.scale = [100.0 / max(self.env.hold_still_score(i), MIN_SCALE_MM2) if pooled
+                      else 1.0 for i in range(len(tasks))]
         self.path = out / "nominal_scores.json"
         self.scores = {int(k): v for k, v in (finished(self.path) or {}).items()}
         for cp in sorted((out / "checkpoints").glob("iter_*.zip")):  # resumed: any unscored
@@ -281,8 +286,8 @@ class _NominalScorer:
         """Iteration `it`'s score (computed with `model`, its weights, unless recorded)."""
         if it not in self.scores:
             act = lambda obs: model.predict(obs, deterministic=True)[0]  # noqa: E731
-            self.scores[it] = float(np.mean([self.env.score(i, act)
-                                             for i in range(len(self.env.tasks))]))
+            self.scores[it] = float(np.mean([self.env.score(i, act) * k
+                                             for i, k in enumerate(self.scale)]))
             _write_json(self.path, {str(k): v for k, v in sorted(self.scores.items())})
         return self.scores[it]
 

@@ -6,6 +6,7 @@ policy is copied to mdrlt/policies/pretrained/ (a few tens of kB) with a JSON ca
 was trained. The anchor shapes stay out of the pool: they are the held-out check.
 
 Usage: python scripts/pretrain_shared.py [--contours A B ...] [--iterations 150 --batch 2000]
+       [--still-start --sde-sample-freq 25 --log-std-init -3 --keep best] [--workers 2]
        [--out runs/shared] [--ship]
 """
 
@@ -50,6 +51,15 @@ def main():
     ap.add_argument("--batch", type=_at_least(1), default=2000)
     ap.add_argument("--step-size", type=_positive, default=0.01)
     ap.add_argument("--log-std-init", type=float, default=-1.5)
+    ap.add_argument("--still-start", action="store_true",
+                    help="start with the mean exactly at holding still")
+    ap.add_argument("--sde-sample-freq", type=int, default=0,
+                    help="state-dependent exploration redrawn every N steps (0: none; -1: once "
+                         "per batch)")
+    ap.add_argument("--keep", choices=("last", "best"), default="last",
+                    help="best: the checkpoint whose most likely action cuts the pool's nominal "
+                         "sheets best, in percent of holding still (the start included)")
+    ap.add_argument("--workers", type=_at_least(1), default=1, help="environments, in threads")
     ap.add_argument("--seed", type=_at_least(0), default=0)
     ap.add_argument("--out", default="runs/shared")
     ap.add_argument("--ship", action="store_true", help="copy the policy into the package")
@@ -57,7 +67,9 @@ def main():
     pool = pretraining_pool([load_contour(c) for c in args.contours], Config(), args.seed,
                             args.whole, args.per_segment)
     cfg = TrainConfig(iterations=args.iterations, batch=args.batch, step_size=args.step_size,
-                      log_std_init=args.log_std_init, seed=args.seed, n_envs=1)
+                      log_std_init=args.log_std_init, seed=args.seed, n_envs=args.workers,
+                      still_start=args.still_start, use_sde=args.sde_sample_freq != 0,
+                      sde_sample_freq=args.sde_sample_freq or -1, keep=args.keep)
     print(json.dumps(dict(tasks=len(pool.tasks), contours=args.contours,
                           steps=cfg.iterations * cfg.batch)), flush=True)
     t0 = time.perf_counter()
@@ -69,13 +81,14 @@ def main():
         card = dict(file=PRETRAINED.name, sha256=sha256(PRETRAINED), contours=args.contours,
                     tasks=len(pool.tasks), whole=args.whole, per_segment=args.per_segment,
                     train=dict(algorithm="TRPO (sb3-contrib)", **{
-                        k: getattr(cfg, k) for k in ("iterations", "batch", "step_size",
-                                                      "log_std_init", "seed", "net_arch")}),
+                        k: getattr(cfg, k) for k in (
+                            "iterations", "batch", "step_size", "log_std_init", "still_start",
+                            "use_sde", "sde_sample_freq", "keep", "seed", "net_arch")}),
                     reward="percent of each task's hold-still score",
                     command="python scripts/pretrain_shared.py " + " ".join(
-                        f"--{k.replace('_', '-')} {v}" for k, v in (
-                            ("iterations", args.iterations), ("batch", args.batch),
-                            ("seed", args.seed))) + " --ship",
+                        f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
+                        if k not in ("contours", "out", "ship", "still_start")) +
+                    (" --still-start" if args.still_start else "") + " --ship",
                     last_mean_score_mm2=summary["last_mean_score_mm2"],
                     wall_s=summary["wall_s"])
         PRETRAINED.with_suffix(".json").write_text(json.dumps(card, indent=1) + "\n")
