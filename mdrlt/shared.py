@@ -29,10 +29,17 @@ PRETRAINED = Path(__file__).parent / "policies" / "pretrained" / "shared_offset8
 @dataclass(frozen=True)
 class SharedMdp:
     """The MDP every task of a shared policy has (its observation and action spaces): target
-    offsets within +-offset_mm, approached at move_mm per action, the site observation."""
+    offsets within +-offset_mm, approached at move_mm per action, the site observation; its
+    rewards in percent of the task's hold-still score, less holding still's (`relative`,
+    `TaskPool`), in pretraining and fine-tuning alike (the value net carries over)."""
 
     offset_mm: float = 8.0
     move_mm: float = 1.0
+    relative: bool = True
+
+    def pool(self, tasks, name: str = "shared") -> TaskPool:
+        """A `TaskPool` of (contour, task) pairs with this MDP's rewards."""
+        return TaskPool(tuple(tasks), name=name, relative=self.relative)
 
     def task(self, **fields) -> TensionTaskConfig:
         return TensionTaskConfig(discrete=False, offset_mm=self.offset_mm, move_mm=self.move_mm,
@@ -72,4 +79,4 @@ def pretraining_pool(contours: list[Contour], config: Config, seed: int = 0,
                         pinch_mm=tuple(map(float, mesh.rest_mm[v])), segment=k, order=order,
                         fixed_pins_mm=tuple(tuple(map(float, mesh.rest_mm[p])) for p in pins)
                         if with_pins else (), config=nominal)))
-    return TaskPool(tuple(tasks), name="shared")
+    return mdp.pool(tasks)

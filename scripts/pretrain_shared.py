@@ -84,7 +84,9 @@ def main():
                         k: getattr(cfg, k) for k in (
                             "iterations", "batch", "step_size", "log_std_init", "still_start",
                             "use_sde", "sde_sample_freq", "keep", "seed", "net_arch")}),
-                    reward="percent of each task's hold-still score",
+                    reward="percent of each task's hold-still score" + (
+                        ", less the hold-still episode's reward at the same step"
+                        if pool.relative else ""),
                     command="python scripts/pretrain_shared.py " + " ".join(
                         f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
                         if k not in ("contours", "out", "ship", "still_start")) +

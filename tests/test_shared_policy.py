@@ -81,6 +81,20 @@ def test_fine_tuning_starts_from_the_given_weights(tmp_path):
         train_policy(pool, None, zero, tmp_path / "start", quiet=True)
 
 
+def test_a_pool_keeps_the_checkpoint_best_in_percent_of_holding_still(tmp_path):
+    import json
+    tasks = ((LINE, SITE), (LINE, replace(SITE, pinch_mm=(60.0, 40.0))))
+    cfg = replace(TINY, iterations=2, keep="best", still_start=True)
+    train_policy(TaskPool(tasks), None, cfg, tmp_path, quiet=True)
+    scores = json.loads((tmp_path / "nominal_scores.json").read_text())
+    nominal = TaskPoolEnv([(c, replace(t, config=t.config.nominal())) for c, t in tasks])
+    holds = [nominal.hold_still_score(i) for i in range(2)]
+    # the still start scores each task's own hold, each in percent of it (at least the floor)
+    assert np.isclose(scores["0"], np.mean([100 * h / max(h, MIN_SCALE_MM2) for h in holds]))
+    best = min(scores, key=lambda k: (scores[k], int(k)))
+    assert_same_weights(tmp_path / f"checkpoints/iter_{int(best):04d}.zip", tmp_path)
+
+
 @pytest.fixture(scope="module")
 def tiny_shared(tmp_path_factory):
     """A shared policy trained for one short iteration on the small sheet's contour H."""

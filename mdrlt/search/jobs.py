@@ -11,7 +11,6 @@ import numpy as np
 from mdrlt.branching import cut_prefix
 from mdrlt.config import Config
 from mdrlt.contours import Contour
-from mdrlt.envs.pool import TaskPool
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
@@ -64,8 +63,7 @@ def run_candidate(job: CandidateJob) -> dict:
     """Train the candidate's policy (resuming) unless it only scores a given one, score it on a
     nominal episode (and on selection trials, if asked), write `result.json` atomically; a
     candidate already scored (its result and policy intact) is returned as it is.
-    Fine-tuning rewards are in percent of the candidate's hold-still score, like the shared
-    policy's pretraining (`TaskPool`)."""
+    Fine-tuning rewards are those of the shared policy's pretraining (`SharedMdp`)."""
     out = Path(job.out_dir)
     done = out / "result.json"
     if (res := finished(done)) is not None and (job.policy is None or readable(job.policy)):
@@ -75,7 +73,8 @@ def run_candidate(job: CandidateJob) -> dict:
     if job.train is not None and job.base_grid:
         job = replace(job, task=replace(job.task, base_offset_mm=base_offset(job, out)))
     if job.train is not None:
-        on = (TaskPool(((job.contour, job.task),)), None) if job.init_policy else \
+        from mdrlt.shared import SharedMdp  # (mdrlt.shared imports the searches' pieces)
+        on = (SharedMdp().pool(((job.contour, job.task),)), None) if job.init_policy else \
             (job.contour, job.task)
         summary = train_policy(*on, job.train, out, quiet=True, init_policy=job.init_policy)
     policy, = load_policies([job.policy])
