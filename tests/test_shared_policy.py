@@ -69,6 +69,25 @@ def test_pool_draws_tasks_seeded_and_scales_rewards_to_hold_still():
     assert np.isclose(info["score_mm2"], env.hold_still_score(0))  # info stays in mm²
 
 
+def test_relative_rewards_return_what_a_pull_gains_over_holding_still():
+    other = replace(SITE, pinch_mm=(60.0, 40.0))
+    env = TaskPoolEnv(((LINE, SITE), (LINE, other)), relative=True)
+    env.reset(seed=1)
+    pull, gains = np.array([0.5, -0.5]), []
+    for act in (np.zeros(2), pull, np.zeros(2), pull):
+        _, info = env.reset()  # a random seed: nominal sheets, the same episode
+        ret, done = 0.0, False
+        while not done:
+            _, r, done, _, step = env.step(act)
+            ret += r
+        i, hold = info["task"], env.hold_still_score(info["task"])
+        gain = hold - env.score(i, lambda obs: pull) if act.any() else 0.0
+        assert np.isclose(ret, 100.0 * gain / max(hold, MIN_SCALE_MM2), atol=1e-9)
+        assert np.isclose(step["score_mm2"], hold - gain)
+        gains.append(gain)
+    assert any(abs(g) > 1e-3 for g in gains)  # the pull changes the cut
+
+
 def test_fine_tuning_starts_from_the_given_weights(tmp_path):
     pool = TaskPool(((LINE, SITE),))
     base = tmp_path / "shared"
