@@ -505,8 +505,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "cut (its setup phase's pin test); pins30: pins with 30 candidates for SFP, "
                     "STP and SDRLT, as Berkeley's; pull3: pins30, and SDRLT trains a pull for "
                     "its 3 best held-still candidates, keeping the one that cuts its selection "
-                    "trials best; shared: "
-                    "candidates scored by the shared pinch-conditioned policy; trained: one "
+                    "trials best; shared: pull3 with "
+                    "candidates scored by the shared pinch-conditioned policy and finalists "
+                    "fine-tuned from it; trained: one "
                     "policy per candidate; paper: the seed's settings (docs/learning.md; "
                     f"default {DEFAULT_PROFILE})")
     se.add_argument("--workers", type=int, help="parallel jobs (default: the cores)")

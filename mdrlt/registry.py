@@ -220,13 +220,6 @@ PROFILES = {
                               log_std_init=-3.0, use_sde=True, sde_sample_freq=25,
                               still_start=True, finalists=1, keep="best", selection_trials=5,
                               base_grid=5, base_radius_mm=4.0, keep_pinch=True),
-    # the default two rounds ago: the seed's candidate counts, every candidate scored by the
-    # shared pinch-conditioned policy (mdrlt.shared: target offsets +-8 mm), the best of each
-    # stroke fine-tuned for 2,000 steps; the 14 anchor shapes' whole evaluation (six methods, 10
-    # trials) took about 34 minutes on 2 cores
-    "shared": SearchProfile(m_two=20, m_more=10, sdrlt_candidates=10, iterations=4, batch=500,
-                            max_combinations=16, discrete=False, offset_mm=8.0,
-                            log_std_init=-1.5, policy="shared", finalists=1),
     # one policy trained from scratch per candidate (the default three rounds ago): target
     # offsets, 20 x 500 = 10,000 steps each from a hold-still mean, few candidates; ~25x the
     # training
@@ -254,6 +247,12 @@ PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
 #: (its offset search kept holding still on 10 of 14 anchors); on the 14 anchors SDRLT then
 #: gains .054 more than SFP, .024 with "pins30" (docs/learning.md)
 PROFILES["pull3"] = replace(PROFILES["pins30"], sdrlt_finalists=3)
+#: "pull3" with the shared pinch-conditioned policy (mdrlt.shared, pretrained over the testbed
+#: from holding still): every candidate is also cut with it, and where it cuts the nominal
+#: episode better than holding still, that score ranks the candidate and a finalist's pull
+#: is fine-tuned from it (no offset search); elsewhere the candidate is pull3's
+#: (`multipoint.better_start`)
+PROFILES["shared"] = replace(PROFILES["pull3"], policy="shared")
 DEFAULT_PROFILE = "pull3"
 
 
@@ -267,7 +266,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, shared=10, trained=10, paper=30)
+                           pull3=30, shared=30, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
@@ -284,7 +283,7 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         prof, n = search_profile(profile), len(split_segments(contour))
         m = prof.candidates(method, n)
         policies = prof.policies_trained(method, n)
-        scored = m * (1 if method == "sdrlt" else n)
+        scored = m * (1 if method == "sdrlt" else n) * (2 if prof.policy == "shared" else 1)
         combos = 0 if method == "sdrlt" else prof.combinations(m, n)
         base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
         joints = len(joint_points(contour, split_segments(contour)))  # one pin each

@@ -144,11 +144,15 @@ def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
     strokes = 1 if variant == "sdrlt" else sel["segments"]
     assert sel["policy"] == "shared" and sel["candidates_trained"] == strokes
     assert sel["candidates_scored"] >= sel["candidates_trained"]
-    finetuned = list((tmp_path / "run" / "candidates").glob("*/finetune/policy.zip"))
-    assert len(finetuned) == strokes
-    for p in sel["policies"]:  # the shared copy or a fine-tuned finalist, inside the run
-        assert p == multipoint.SHARED_COPY or p.endswith("finetune/policy.zip")
-        assert (tmp_path / "run" / p).is_file()
+    runs = tmp_path / "run" / "candidates"
+    for d in runs.glob("?_??"):  # every candidate cut with the shared policy and held still
+        assert (d / "result.json").is_file() and (d / "still" / "result.json").is_file()
+    trained = [*runs.glob("*/finetune/policy.zip"), *runs.glob("*/still/train/policy.zip")]
+    assert len(trained) == strokes  # fine-tuned, or trained from its still start
+    for p in sel["policies"]:  # the shared copy, a trained finalist, or holding still
+        assert p is None or p == multipoint.SHARED_COPY or p.endswith("train/policy.zip") \
+            or p.endswith("finetune/policy.zip")
+        assert p is None or (tmp_path / "run" / p).is_file()
     assert multipoint.run_search(c, variant, tmp_path / "run", "tiny_shared", config=small,
                                  workers=1, quiet=True)["best_symmetric_difference_mm2"] == \
         sel["best_symmetric_difference_mm2"]
@@ -168,3 +172,13 @@ def test_blade_frame_offsets_point_away_from_the_blade():
     with pytest.raises(Exception, match="offset_frame"):
         PatternCuttingEnv(LINE, **vars(replace(SITE, offset_frame="polar")))
 
+
+
+def test_a_candidate_starts_from_the_better_of_the_shared_policy_and_holding_still():
+    from mdrlt.search.multipoint import better_start
+
+    def scored(name, mm2, unstable=False):
+        return name, dict(score_mm2=mm2, unstable=unstable)
+    assert better_start(scored("shared", 4.0), scored("still", 5.0))[0] == "shared"
+    assert better_start(scored("shared", 5.0), scored("still", 5.0))[0] == "still"  # ties
+    assert better_start(scored("shared", 1.0, True), scored("still", 9.0))[0] == "still"

@@ -202,16 +202,25 @@ def run_search(contour: Contour, variant: str, out_dir,
     # every candidate trains its own policy (the seed), or is scored by the shared policy or by
     # holding still (finalists > 0), and only the best `finalists` of each stroke train
     ranked = shared is not None or prof.finalists > 0
-    jobs = [CandidateJob(contour, _task(manifest, p, None if whole else k, nominal(config)),
+    keys = [(k, i) for k, stroke in enumerate(manifest["candidates"]) for i in range(len(stroke))]
+    jobs = [CandidateJob(contour, _task(manifest, manifest["candidates"][k][i],
+                                        None if whole else k, nominal(config)),
                          None if ranked else train, str(out / "candidates" / f"{k}_{i:02d}"),
                          seed, i, None if shared is None else str(out / SHARED_COPY))
-            for k, stroke in enumerate(manifest["candidates"]) for i, p in enumerate(stroke)]
+            for k, i in keys]
     what = ("candidates (shared policy)" if shared else
             "candidates (holding still)" if ranked else "candidates")
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
                        f"{contour.name}: {variant} {what}", quiet)
-    per_stroke = [[(j, r) for j, r in zip(jobs, results) if j.out_dir.split("/")[-1]
-                   .startswith(f"{k}_")] for k in range(len(manifest["candidates"]))]
+    if shared is not None:  # and held still: the better of the two is the candidate's start
+        still = [replace(j, init_policy=None, out_dir=str(Path(j.out_dir) / "still"))
+                 for j in jobs]
+        held = run_jobs(run_candidate, still, executor, workers, ray_address,
+                        f"{contour.name}: {variant} candidates (holding still)", quiet)
+        jobs, results = zip(*(better_start(a, b) for a, b in zip(zip(jobs, results),
+                                                                  zip(still, held))))
+    per_stroke = [[(j, r) for (s, _), j, r in zip(keys, jobs, results) if s == k]
+                  for k in range(len(manifest["candidates"]))]
     trained = 0 if ranked else len(jobs)
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
@@ -277,6 +286,15 @@ def _combination(per_stroke, pick) -> tuple[list, str]:
     return js, "-".join("kk" if i == KEEP else f"{i:02d}" for i in pick)
 
 
+def better_start(by_shared: tuple, held_still: tuple) -> tuple:
+    """Of a candidate's (job, result) scored by the shared policy and held still, the one
+    that cuts its nominal episode better (holding still on ties): its score ranks the
+    candidate and, for a finalist, its policy is where training starts (none: from a still
+    start, with the profile's offset search)."""
+    score = lambda jr: ranking_score(jr[1]["score_mm2"], jr[1]["unstable"])  # noqa: E731
+    return by_shared if score(by_shared) < score(held_still) else held_still
+
+
 def _str(path) -> str | None:
     return None if path is None else str(path)
 
@@ -288,15 +306,16 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
     only where it scores better on the nominal episode and (`selection_trials` > 0) on the
-    mean of that many varied selection trials of `config`. With a `base_grid`, a finalist's
-    policy learns a residual pull around the best offset of the grid (`jobs.best_base_offset`,
-    by `base_search`),
-    and its task holds that offset wherever the policy is kept. Returns the updated per-stroke
+    mean of that many varied selection trials of `config`. With a `base_grid`, a finalist
+    trained from scratch learns a residual pull around the best offset of the grid
+    (`jobs.best_base_offset`, by `base_search`), and its task holds that offset wherever the
+    policy is kept. Returns the updated per-stroke
     (job, result) lists and the number of policies trained."""
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
-                    base_grid=base_grid, base_search=base_search, out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
+                    base_grid=() if job.init_policy else base_grid, base_search=base_search,
+                    out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
