@@ -48,7 +48,10 @@ def main():
         acts = {"shared": lambda obs: policy.predict(obs, deterministic=True)[0]}
     env = TaskPoolEnv(tasks, scale_rewards=False)
     ratios = {name: [] for name in acts}
+    kinds = []  # SDRLT-like (the whole contour), MDRLT-1-like, MDRLT-2-like (fixed pins)
     for i, (c, task) in enumerate(tasks):
+        kinds.append("whole" if task.segment is None else
+                     "segment, pins" if task.fixed_pins_mm else "segment")
         hold = env.hold_still_score(i)
         row = dict(contour=c.name, segment=task.segment, pins=len(task.fixed_pins_mm),
                    pinch_mm=[round(v, 3) for v in task.pinch_mm], hold_mm2=round(hold, 3))
@@ -58,9 +61,12 @@ def main():
         print(json.dumps(row), flush=True)
     for name, r in ratios.items():
         r = np.array(r)
-        print(json.dumps(dict(summary=name, tasks=len(r), mean_ratio=round(float(r.mean()), 4),
-                              median_ratio=round(float(np.median(r)), 4),
-                              better=int((r < 1).sum()), worse_by_10pct=int((r > 1.1).sum()))))
+        for kind in ("all", *dict.fromkeys(kinds)):
+            k = r if kind == "all" else r[np.array(kinds) == kind]
+            print(json.dumps(dict(summary=name, kind=kind, tasks=len(k),
+                                  mean_ratio=round(float(k.mean()), 4),
+                                  median_ratio=round(float(np.median(k)), 4),
+                                  better=int((k < 1).sum()), worse_by_10pct=int((k > 1.1).sum()))))
 
 
 if __name__ == "__main__":
