@@ -5,9 +5,13 @@ Resumable (a training run directory under --out); prints progress. With --ship t
 policy is copied to mdrlt/policies/pretrained/ (a few tens of kB) with a JSON card of how it
 was trained. The anchor shapes stay out of the pool: they are the held-out check.
 
-Usage: python scripts/pretrain_shared.py [--contours A B ...] [--iterations 150 --batch 2000]
-       [--still-start --sde-sample-freq 25 --log-std-init -3 --keep best] [--workers 2]
-       [--out runs/shared] [--ship]
+The defaults are the shipped policy's recipe (its card, shared_offset8.json, and
+docs/learning.md): from holding still, gSDE, 25 iterations x 4,000 steps in 2 threads, the best
+checkpoint on the pool's nominal episodes.
+
+Usage: python scripts/pretrain_shared.py [--contours A B ...] [--iterations 25 --batch 4000]
+       [--no-still-start] [--sde-sample-freq 25] [--log-std-init -3] [--keep best|last]
+       [--workers 2] [--out runs/shared] [--ship]
 """
 
 from __future__ import annotations
@@ -47,19 +51,19 @@ def main():
     ap.add_argument("--whole", type=_at_least(0), default=2, help="SDRLT-like pinch points per contour")
     ap.add_argument("--per-segment", type=_at_least(0), default=1,
                     help="MDRLT-like pinch points per segment (with and without fixed pins)")
-    ap.add_argument("--iterations", type=_at_least(1), default=150)
-    ap.add_argument("--batch", type=_at_least(1), default=2000)
+    ap.add_argument("--iterations", type=_at_least(1), default=25)
+    ap.add_argument("--batch", type=_at_least(1), default=4000)
     ap.add_argument("--step-size", type=_positive, default=0.01)
-    ap.add_argument("--log-std-init", type=float, default=-1.5)
-    ap.add_argument("--still-start", action="store_true",
+    ap.add_argument("--log-std-init", type=float, default=-3.0)
+    ap.add_argument("--still-start", action=argparse.BooleanOptionalAction, default=True,
                     help="start with the mean exactly at holding still")
-    ap.add_argument("--sde-sample-freq", type=int, default=0,
+    ap.add_argument("--sde-sample-freq", type=int, default=25,
                     help="state-dependent exploration redrawn every N steps (0: none; -1: once "
                          "per batch)")
-    ap.add_argument("--keep", choices=("last", "best"), default="last",
+    ap.add_argument("--keep", choices=("last", "best"), default="best",
                     help="best: the checkpoint whose most likely action cuts the pool's nominal "
                          "sheets best, in percent of holding still (the start included)")
-    ap.add_argument("--workers", type=_at_least(1), default=1, help="environments, in threads")
+    ap.add_argument("--workers", type=_at_least(1), default=2, help="environments, in threads")
     ap.add_argument("--seed", type=_at_least(0), default=0)
     ap.add_argument("--out", default="runs/shared")
     ap.add_argument("--ship", action="store_true", help="copy the policy into the package")
@@ -90,7 +94,8 @@ def main():
                     command="python scripts/pretrain_shared.py " + " ".join(
                         f"--{k.replace('_', '-')} {v}" for k, v in vars(args).items()
                         if k not in ("contours", "out", "ship", "still_start")) +
-                    (" --still-start" if args.still_start else "") + " --ship",
+                    (" --still-start" if args.still_start else " --no-still-start") +
+                    " --ship",
                     last_mean_score_mm2=summary["last_mean_score_mm2"],
                     wall_s=summary["wall_s"])
         PRETRAINED.with_suffix(".json").write_text(json.dumps(card, indent=1) + "\n")
