@@ -57,14 +57,17 @@ def methods_of(results: dict) -> list[str]:
 
 def gate(search_dir: Path) -> list[dict]:
     """Each trained finalist of a search: whether the gate kept its policy and how many of
-    its selection trials it won (cut better than its untrained start on the same trial)."""
+    its selection trials it won (cut better than its untrained start on the same trial):
+    trained from a still start (`train/`; `still/train/` in a `shared` search) or fine-tuned
+    from the shared policy (`finetune/`)."""
     out = []
-    for d in sorted((search_dir / "candidates").glob("*/train")):
+    root = search_dir / "candidates"
+    for d in sorted(d for g in ("*/train", "*/still/train", "*/finetune") for d in root.glob(g)):
         trained, start = finished(d / "result.json"), finished(d.parent / "result.json")
         if trained is None or start is None or "selection_trials_mm2" not in trained:
             continue  # not finished, or a run from before the selection trials were kept
         pairs = zip(trained["selection_trials_mm2"], trained["untrained_selection_trials_mm2"])
-        out.append(dict(candidate=d.parent.name, kept=beats_start(trained, start),
+        out.append(dict(candidate=d.relative_to(root).parts[0], kept=beats_start(trained, start),
                         won=sum(a < b for a, b in pairs),
                         trials=len(trained["selection_trials_mm2"])))
     return out
