@@ -57,7 +57,7 @@ def main():
     ap.add_argument("--log-std-init", type=float, default=-3.0)
     ap.add_argument("--still-start", action=argparse.BooleanOptionalAction, default=True,
                     help="start with the mean exactly at holding still")
-    ap.add_argument("--sde-sample-freq", type=int, default=25,
+    ap.add_argument("--sde-sample-freq", type=_at_least(-1), default=25,
                     help="state-dependent exploration redrawn every N steps (0: none; -1: once "
                          "per batch)")
     ap.add_argument("--keep", choices=("last", "best"), default="best",

@@ -145,7 +145,9 @@ def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
     assert sel["policy"] == "shared" and sel["candidates_trained"] == strokes
     assert sel["candidates_scored"] >= sel["candidates_trained"]
     runs = tmp_path / "run" / "candidates"
-    for d in runs.glob("?_??"):  # every candidate cut with the shared policy and held still
+    candidates = list(runs.glob("?_??"))
+    assert len(candidates) == sel["candidates_scored"]
+    for d in candidates:  # every candidate cut with the shared policy and held still
         assert (d / "result.json").is_file() and (d / "still" / "result.json").is_file()
     trained = [*runs.glob("*/finetune/policy.zip"), *runs.glob("*/still/train/policy.zip")]
     assert len(trained) == strokes  # fine-tuned, or trained from its still start
@@ -171,7 +173,6 @@ def test_blade_frame_offsets_point_away_from_the_blade():
     np.testing.assert_allclose(moved, away / np.linalg.norm(away) * TARGETS.move_mm, atol=1e-9)
     with pytest.raises(Exception, match="offset_frame"):
         PatternCuttingEnv(LINE, **vars(replace(SITE, offset_frame="polar")))
-
 
 
 def test_a_candidate_starts_from_the_better_of_the_shared_policy_and_holding_still():

@@ -326,7 +326,7 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
                 job = replace(job, task=replace(job.task,
                                                 base_offset_mm=tuple(res["base_offset_mm"])))
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
-        elif "untrained_selection_mm2" in res:  # refused: it holds still, as scored there
+        elif "untrained_selection_mm2" in res:  # refused: it cuts with its start, as scored
             out[k][i] = (out[k][i][0], {**before, "selection_mm2": res["untrained_selection_mm2"]})
     return out, len(jobs)
 
