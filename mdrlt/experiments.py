@@ -33,8 +33,8 @@ from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, spl
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
-                            IGNORES, LABELS, LEARNED, METHODS, PROFILES, SearchProfile,
-                            method_cost, search_profile)
+                            IGNORES, LABELS, LEARNED, METHODS, PROFILES, SHARED_SEARCH,
+                            SearchProfile, method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, current, differences,
                           finished, lock, locked, record, unlock, write_json)
@@ -228,8 +228,9 @@ def _cpu_s() -> float:
 
 def profile_settings(profile: str) -> dict:
     """A profile's name and sizes, as run directories record them."""
-    return dict(name=profile, search=record(search_profile(profile)),
-                baseline_candidates=BASELINE_CANDIDATES[profile])
+    prof = search_profile(profile)
+    return dict(name=profile, search=record(prof), baseline_candidates=BASELINE_CANDIDATES[profile],
+                **({"shared_search": SHARED_SEARCH} if prof.policy == "shared" else {}))
 
 
 def run_settings(contour: Contour, trials: int, seed: int, profile: str, config: Config) -> dict:

@@ -253,6 +253,12 @@ PROFILES["pull3"] = replace(PROFILES["pins30"], sdrlt_finalists=3)
 #: is fine-tuned from it (no offset search); elsewhere the candidate is pull3's
 #: (`multipoint.better_start`)
 PROFILES["shared"] = replace(PROFILES["pull3"], policy="shared")
+#: the rules of a shared search, as its manifest and a reproduction's settings record them (a
+#: run made by other rules is neither resumed nor reused): 2, a candidate held still is
+#: `pull3`'s (no site observation) and a fine-tuned finalist, and the shared policy it was
+#: refused for, must also cut the selection trials better than holding still
+#: (`search.jobs.cuts_with`)
+SHARED_SEARCH = 2
 DEFAULT_PROFILE = "pull3"
 
 

@@ -26,7 +26,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LEARNED, METHODS
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import beats_start
+from mdrlt.search.jobs import cuts_with
 
 
 NEEDED = ("ntb", "sfp", "sdrlt")  #: the methods every target needs a contour to have
@@ -56,7 +56,7 @@ def methods_of(results: dict) -> list[str]:
 
 
 def gate(search_dir: Path) -> list[dict]:
-    """Each trained finalist of a search: whether the gate kept its policy and how many of
+    """Each trained finalist of a search: whether the gate kept its policy (`cuts_with`) and how many of
     its selection trials it won (cut better than its untrained start on the same trial):
     trained from a still start (`train/`; `still/train/` in a `shared` search) or fine-tuned
     from the shared policy (`finetune/`)."""
@@ -67,7 +67,7 @@ def gate(search_dir: Path) -> list[dict]:
         if trained is None or start is None or "selection_trials_mm2" not in trained:
             continue  # not finished, or a run from before the selection trials were kept
         pairs = zip(trained["selection_trials_mm2"], trained["untrained_selection_trials_mm2"])
-        out.append(dict(candidate=d.relative_to(root).parts[0], kept=beats_start(trained, start),
+        out.append(dict(candidate=d.relative_to(root).parts[0], kept=cuts_with(trained, start) == "trained",
                         won=sum(a < b for a, b in pairs),
                         trials=len(trained["selection_trials_mm2"])))
     return out

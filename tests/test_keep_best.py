@@ -122,6 +122,20 @@ def test_a_finalist_keeps_its_policy_only_where_it_beats_its_start_on_both():
     assert not beats_start(dict(score_mm2=1.0, unstable=True), start)
 
 
+def test_a_fine_tuned_finalist_and_its_start_must_also_beat_holding_still():
+    from mdrlt.search.jobs import cuts_with
+    start = dict(score_mm2=100.0, unstable=False)
+    fine = dict(score_mm2=90.0, unstable=False, selection_mm2=95.0, untrained_selection_mm2=99.0)
+    assert cuts_with(fine, start) == "trained"  # a still start: holding still is the start
+    assert cuts_with({**fine, "still_selection_mm2": 96.0}, start) == "trained"
+    assert cuts_with({**fine, "still_selection_mm2": 94.0}, start) == "still"
+    refused = {**fine, "selection_mm2": 99.5}  # worse than the shared policy it started from
+    assert cuts_with(refused, start) == "start"
+    assert cuts_with({**refused, "still_selection_mm2": 99.2}, start) == "start"
+    assert cuts_with({**refused, "still_selection_mm2": 98.0}, start) == "still"
+    assert cuts_with(dict(score_mm2=101.0, unstable=False), start) == "start"  # nominal only
+
+
 def test_a_finalist_that_cuts_worse_than_holding_still_is_refused(tmp_path, monkeypatch):
     """The gate on a real policy: a finalist whose "trained" policy pushes the gripper the
     full 8 mm off its pinch point is scored, loses to holding still, and its stroke holds still."""

@@ -1,6 +1,7 @@
 """Exact resume of training, and the pieces of the shared (pinch-conditioned) policy: the
 site observation, the task pool, fine-tuning from given weights."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 
 from mdrlt.envs.pool import MIN_SCALE_MM2, TaskPool, TaskPoolEnv
 from mdrlt.errors import MdrltError
+from mdrlt.search.jobs import cuts_with
 from mdrlt.train import TrainConfig, load_policy, train_policy
 from tests.test_learning import LINE, PINCH, TARGETS
 
@@ -136,7 +138,8 @@ def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
     small, policy = tiny_shared
     prof = multipoint.SearchProfile(m_two=3, m_more=2, sdrlt_candidates=3, iterations=1,
                                     batch=40, max_combinations=4, discrete=False, offset_mm=8.0,
-                                    policy="shared", finalists=1, shared_policy=str(policy))
+                                    policy="shared", finalists=1, selection_trials=1,
+                                    shared_policy=str(policy))
     monkeypatch.setitem(multipoint.PROFILES, "tiny_shared", prof)
     c = load_contour("H")
     sel = multipoint.run_search(c, variant, tmp_path / "run", "tiny_shared", config=small,
@@ -151,10 +154,18 @@ def test_shared_search_scores_every_candidate_and_fine_tunes_the_finalists(
         assert (d / "result.json").is_file() and (d / "still" / "result.json").is_file()
     trained = [*runs.glob("*/finetune/policy.zip"), *runs.glob("*/still/train/policy.zip")]
     assert len(trained) == strokes  # fine-tuned, or trained from its still start
+    for d in runs.glob("*/still/train"):  # trained from holding still: pull3's task
+        assert not json.loads((d / "config.json").read_text())["task"]["site_obs"]
     for p in sel["policies"]:  # the shared copy, a trained finalist, or holding still
         assert p is None or p == multipoint.SHARED_COPY or p.endswith("train/policy.zip") \
             or p.endswith("finetune/policy.zip")
         assert p is None or (tmp_path / "run" / p).is_file()
+        if p and p.endswith("finetune/policy.zip"):  # kept: it beat its start and holding still
+            d = (tmp_path / "run" / p).parent
+            fine, start = (json.loads((e / "result.json").read_text()) for e in (d, d.parent))
+            assert cuts_with(fine, start) == "trained"
+    for d in runs.glob("*/finetune"):  # each fine-tune was scored against holding still too
+        assert "still_selection_mm2" in json.loads((d / "result.json").read_text())
     assert multipoint.run_search(c, variant, tmp_path / "run", "tiny_shared", config=small,
                                  workers=1, quiet=True)["best_symmetric_difference_mm2"] == \
         sel["best_symmetric_difference_mm2"]
@@ -183,3 +194,35 @@ def test_a_candidate_starts_from_the_better_of_the_shared_policy_and_holding_sti
     assert better_start(scored("shared", 4.0), scored("still", 5.0))[0] == "shared"
     assert better_start(scored("shared", 5.0), scored("still", 5.0))[0] == "still"  # ties
     assert better_start(scored("shared", 1.0, True), scored("still", 9.0))[0] == "still"
+
+
+def test_a_finalist_that_neither_fine_tune_nor_shared_policy_helps_holds_still(
+        tmp_path, monkeypatch):
+    """The gate's third way: where holding still cuts the selection trials better than both
+    the fine-tuned policy and the shared policy it started from, the finalist holds still, as
+    `pull3` holds it (no site observation), scored by its cut held still."""
+    from mdrlt.contours import load_contour
+    from mdrlt.envs.suite import TensionTaskConfig
+    from mdrlt.rundir import write_json
+    from mdrlt.search import multipoint
+    from mdrlt.search.jobs import CandidateJob
+    job = CandidateJob(load_contour("H"), TensionTaskConfig(pinch_mm=(60.0, 50.0), site_obs=True),
+                       None, str(tmp_path / "0_00"), 0, 0, init_policy=str(tmp_path / "s.zip"))
+    shared = dict(index=0, segment=None, pinch_mm=[60.0, 50.0], score_mm2=40.0, unstable=False)
+    (tmp_path / "0_00" / "still").mkdir(parents=True)  # its cut held still, scored already
+    write_json(tmp_path / "0_00" / "still" / "result.json", {**shared, "score_mm2": 41.0})
+
+    def fine_tuned(selection, still):
+        monkeypatch.setattr(multipoint, "run_jobs", lambda *a, **k: [dict(
+            shared, score_mm2=39.0, selection_mm2=selection, untrained_selection_mm2=50.0,
+            still_selection_mm2=still)])
+        (j, r), = multipoint._train_finalists([[(job, shared)]], 1, TrainConfig(), 5, (), "grid",
+                                             None, "local", 1, None, "", True)[0][0]
+        return j, r
+    j, r = fine_tuned(selection=52.0, still=45.0)  # both lose to holding still
+    assert j.policy is None and not j.task.site_obs and j.out_dir.endswith("still")
+    assert r["score_mm2"] == 41.0 and r["selection_mm2"] == 45.0
+    j, r = fine_tuned(selection=44.0, still=45.0)  # the fine-tune beats both
+    assert j.out_dir.endswith("finetune") and j.task.site_obs and r["selection_mm2"] == 44.0
+    j, r = fine_tuned(selection=52.0, still=51.0)  # refused, but the shared policy beats still
+    assert j is job and r["selection_mm2"] == 50.0

@@ -165,11 +165,13 @@ def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
 
 
 def selection_scores(job: CandidateJob, policy, start, config: Config, trials: int) -> dict:
-    """Mean scores (mm²) of a trained `policy` and of its untrained `start` (None: holding
-    still) over `trials` varied selection trials of `config`, numbered from
-    `SELECTION_TRIAL0` (never an evaluation trial), and each trial's (`..._trials_mm2`)."""
+    """Mean scores (mm²) of a trained `policy`, of its untrained `start` (None: holding
+    still) and, where the start is a policy, of holding still (`still_...`), over `trials`
+    varied selection trials of `config`, numbered from `SELECTION_TRIAL0` (never an
+    evaluation trial), and each trial's (`..._trials_mm2`)."""
     out = {}
-    for k, pol in (("", policy), ("untrained_", start)):
+    runs = (("", policy), ("untrained_", start)) + ((("still_", None),) if start else ())
+    for k, pol in runs:
         scores = [candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0]
                   for t in range(trials)]
         out[f"{k}selection_mm2"] = float(np.mean(scores))
@@ -184,6 +186,16 @@ def beats_start(trained: dict, untrained: dict) -> bool:
         ranking_score(untrained["score_mm2"], untrained["unstable"])
     return nominal and trained.get("selection_mm2", -1.0) < \
         trained.get("untrained_selection_mm2", 0.0)
+
+
+def cuts_with(trained: dict, untrained: dict) -> str:
+    """What a trained finalist cuts with: "trained" (its policy `beats_start` and, where its
+    start was a policy, cuts the selection trials better than holding still), "start" (its
+    untrained start, where that cuts them better than holding still) or "still"."""
+    still = trained.get("still_selection_mm2", np.inf)
+    if beats_start(trained, untrained) and trained.get("selection_mm2", -np.inf) < still:
+        return "trained"
+    return "start" if trained.get("untrained_selection_mm2", -np.inf) < still else "still"
 
 
 def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:

@@ -40,11 +40,11 @@ from mdrlt.methods import MethodRun, choose_order, choose_pins
 from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
-from mdrlt.search.jobs import CandidateJob, ComboJob, beats_start, evaluate_run, nominal, \
+from mdrlt.search.jobs import CandidateJob, ComboJob, cuts_with, evaluate_run, nominal, \
     run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
-from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SearchProfile, ranking_score, \
-    search_profile
+from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SHARED_SEARCH, SearchProfile, \
+    ranking_score, search_profile
 from mdrlt.rundir import current, describe, differences, read_record, record, write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
@@ -154,13 +154,16 @@ def mdrlt2_pin_test(contour: Contour, profile: str | SearchProfile, config: Conf
                       CuttingSim(nominal(config)))[1]
 
 
-def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0)) -> TensionTaskConfig:
+def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0),
+          site_obs: bool | None = None) -> TensionTaskConfig:
+    """A candidate's task (`site_obs` None: observing the grasp site in a shared search)."""
     prof = manifest.get("profile", {})  # runs made before profiles carried the action model
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
                              base_offset_mm=(float(base[0]), float(base[1])),
                              move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
                              offset_mm=prof.get("offset_mm", 0.0),
-                             site_obs=prof.get("policy") == "shared",
+                             site_obs=prof.get("policy") == "shared" if site_obs is None
+                             else site_obs,
                              fixed_pins_mm=tuple(tuple(p) for p in manifest["fixed_pins"]),
                              segment=segment, order=tuple(manifest["order"]),
                              reverse=manifest["reversed"], config=config)
@@ -182,6 +185,7 @@ def run_search(contour: Contour, variant: str, out_dir,
     if prof.policy == "shared":
         shared = policy_file(prof.shared_policy or pretrained_policy())
         manifest["shared_policy_sha256"] = sha256(shared)
+        manifest["shared_search"] = SHARED_SEARCH
     path = out / "manifest.json"
     mine = current(json.loads(json.dumps(manifest)))
     if path.exists():
@@ -213,8 +217,7 @@ def run_search(contour: Contour, variant: str, out_dir,
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address,
                        f"{contour.name}: {variant} {what}", quiet)
     if shared is not None:  # and held still: the better of the two is the candidate's start
-        still = [replace(j, init_policy=None, out_dir=str(Path(j.out_dir) / "still"))
-                 for j in jobs]
+        still = [held_still(j) for j in jobs]
         held = run_jobs(run_candidate, still, executor, workers, ray_address,
                         f"{contour.name}: {variant} candidates (holding still)", quiet)
         jobs, results = zip(*(better_start(a, b) for a, b in zip(zip(jobs, results),
@@ -258,6 +261,7 @@ def run_search(contour: Contour, variant: str, out_dir,
         fixed_pins=manifest["fixed_pins"],
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
         base_offsets_mm=[list(j.task.base_offset_mm) for j in chosen],
+        site_obs=[j.task.site_obs for j in chosen],
         policies=[_str(j.policy and j.policy.relative_to(out)) for j in chosen],
         kept_pinch=[j.index == KEEP for j in chosen],
         order=manifest["order"], reversed=manifest["reversed"],
@@ -286,6 +290,13 @@ def _combination(per_stroke, pick) -> tuple[list, str]:
     return js, "-".join("kk" if i == KEEP else f"{i:02d}" for i in pick)
 
 
+def held_still(job: CandidateJob) -> CandidateJob:
+    """A shared search's candidate held still (in its `still/` folder), as `pull3` holds it:
+    its task does not observe the grasp site, so a finalist trained from it is `pull3`'s."""
+    return replace(job, init_policy=None, out_dir=str(Path(job.out_dir) / "still"),
+                   task=replace(job.task, site_obs=False))
+
+
 def better_start(by_shared: tuple, held_still: tuple) -> tuple:
     """Of a candidate's (job, result) scored by the shared policy and held still, the one
     that cuts its nominal episode better (holding still on ties): its score ranks the
@@ -300,13 +311,15 @@ def _str(path) -> str | None:
 
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
-                     base_grid: tuple, base_search: str, config: Config, executor, workers, ray_address, what: str,
-                     quiet: bool):
+                     base_grid: tuple, base_search: str, config: Config, executor, workers,
+                     ray_address, what: str, quiet: bool):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
     only where it scores better on the nominal episode and (`selection_trials` > 0) on the
-    mean of that many varied selection trials of `config`. With a `base_grid`, a finalist
+    mean of that many varied selection trials of `config`; a fine-tuned one, and the shared
+    policy it was refused for, only where they also cut those trials better than holding
+    still (`jobs.cuts_with`; else the finalist holds still). With a `base_grid`, a finalist
     trained from scratch learns a residual pull around the best offset of the grid
     (`jobs.best_base_offset`, by `base_search`), and its task holds that offset wherever the
     policy is kept. Returns the updated per-stroke
@@ -320,14 +333,18 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
-        before = out[k][i][1]
-        if beats_start(res, before):
+        start, before = out[k][i]
+        kind = cuts_with(res, before)
+        if kind == "trained":
             if "base_offset_mm" in res:
                 job = replace(job, task=replace(job.task,
                                                 base_offset_mm=tuple(res["base_offset_mm"])))
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
+        elif kind == "still":  # neither the fine-tune nor the shared policy beat holding still
+            hold = held_still(start)
+            out[k][i] = (hold, {**run_candidate(hold), "selection_mm2": res["still_selection_mm2"]})
         elif "untrained_selection_mm2" in res:  # refused: it cuts with its start, as scored
-            out[k][i] = (out[k][i][0], {**before, "selection_mm2": res["untrained_selection_mm2"]})
+            out[k][i] = (start, {**before, "selection_mm2": res["untrained_selection_mm2"]})
     return out, len(jobs)
 
 
@@ -371,8 +388,9 @@ def load_run(contour: Contour, run_dir, method: str, config: Config | None = Non
     pinches = sel["pinch_points"] * (n if whole else 1)
     bases = sel.get("base_offsets_mm", [(0.0, 0.0)] * len(sel["pinch_points"])) * \
         (n if whole else 1)  # searches before base offsets held still around the pinch
-    tasks = [_task(man, p, None if whole else k, config, b)
-             for k, (p, b) in enumerate(zip(pinches, bases))]
+    sites = sel.get("site_obs", [None] * len(sel["pinch_points"])) * (n if whole else 1)
+    tasks = [_task(man, p, None if whole else k, config, b, o)
+             for k, (p, b, o) in enumerate(zip(pinches, bases, sites))]
     dirs = [None if d is None else run / d for d in (sel["policies"] * (n if whole else 1))]
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
                    tuple(tuple(p) for p in pinches))
