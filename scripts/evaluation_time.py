@@ -5,7 +5,7 @@ object per folder and one for all of them together.
   what was left); `methods_cpu_s`: the same for `cpu_s`, where recorded (since 04a9a81),
   and `cpu_s_by_method` per method;
 - `training_s`: the learned methods' finalists' training runs (their `progress.csv` seconds,
-  keep-best nominal episodes included);
+  keep-best nominal episodes included), fine-tunes of the shared policy among them;
 - `base_search_s`, `selection_s`: a finalist's offset search (from the end of the job before
   it to its `train_base.json`) and its nominal and selection episodes after training (from
   `nominal_scores.json` to its `result.json`), by the files' times, which is right for runs of
@@ -44,20 +44,27 @@ GAP_S = 1000.0  #: a phase this long between two files means the run was stopped
 
 
 def finalists(search: Path) -> list[dict]:
-    """Each finalist's phases (s), in the order they ran."""
-    ranked = [p.stat().st_mtime for p in search.glob("candidates/*/result.json")]
+    """Each finalist's phases (s), in the order they ran: trained from a still start after
+    its offset search (`train/`, beside `train_base.json`; `still/train/` in a `shared`
+    search) or fine-tuned from the shared policy (`finetune/`, no offset search)."""
+    ranked = [p.stat().st_mtime for g in ("candidates/*/result.json",
+                                          "candidates/*/still/result.json")
+              for p in search.glob(g)]
     if not ranked:
         return []
+    runs = [d for g in ("candidates/*/train", "candidates/*/still/train", "candidates/*/finetune")
+            for d in search.glob(g)
+            if (d / "result.json").is_file() and (d / "nominal_scores.json").is_file()]
     out, prev = [], max(ranked)
-    for base in sorted(search.glob("candidates/*/train_base.json"), key=lambda p: p.stat().st_mtime):
-        train = base.parent / "train"
-        if not (train / "result.json").is_file() or not (train / "nominal_scores.json").is_file():
-            continue
-        t_base, t_nominal = base.stat().st_mtime, (train / "nominal_scores.json").stat().st_mtime
+    for train in sorted(runs, key=lambda d: (d / "result.json").stat().st_mtime):
+        base = train.with_name("train_base.json")
+        t_nominal = (train / "nominal_scores.json").stat().st_mtime
         t_done = (train / "result.json").stat().st_mtime
         training = sum(float(r["wall_s"]) for r in read_progress(train))
-        r = replay(base)
-        out.append(dict(base=t_base - prev, selection=t_done - t_nominal, training=training,
+        searched = train.name == "train" and base.is_file()
+        r = replay(base) if searched else None
+        out.append(dict(base=base.stat().st_mtime - prev if searched else 0.0,
+                        selection=t_done - t_nominal, training=training,
                         descent_share=r["scored"] / r["grid"] if r else 1.0))
         prev = t_done
     return out

@@ -1,0 +1,39 @@
+"""scripts/evaluation_time.py finds every finalist's phases, in a `shared` search's layout
+(trained from holding still under `still/`, fine-tuned under `finetune/`) as in `pull3`'s."""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import evaluation_time as et  # noqa: E402
+
+
+def _file(path: Path, text: str, t: float):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    os.utime(path, (t, t))
+
+
+def _trained(d: Path, wall_s: list, t_nominal: float, t_done: float):
+    rows = "\n".join(f"{k},{w}" for k, w in enumerate(wall_s))
+    _file(d / "progress.csv", f"iteration,wall_s\n{rows}\n", t_nominal - 1)
+    _file(d / "nominal_scores.json", "{}", t_nominal)
+    _file(d / "result.json", "{}", t_done)
+
+
+def test_a_shared_search_counts_its_fine_tunes_and_its_still_start_finalists(tmp_path):
+    s = tmp_path / "search_sdrlt" / "candidates"
+    for c in ("0_00", "0_01"):  # ranked: cut with the shared policy and held still
+        _file(s / c / "result.json", "{}", 1000.0)
+        _file(s / c / "still" / "result.json", "{}", 1010.0)
+    grid = dict(grid=[[0.0, 0.0], [1.0, 0.0]], search="grid", base_offset_mm=[0.0, 0.0],
+                scores_mm2=[1.0, 2.0])
+    _file(s / "0_00" / "still" / "train_base.json", json.dumps(grid), 1030.0)
+    _trained(s / "0_00" / "still" / "train", [40.0, 50.0], 1130.0, 1136.0)
+    _trained(s / "0_01" / "finetune", [30.0], 1170.0, 1174.0)
+    phases = et.finalists(tmp_path / "search_sdrlt")
+    assert [p["training"] for p in phases] == [90.0, 30.0]
+    assert [p["base"] for p in phases] == [20.0, 0.0]  # the fine-tune searched no offset
+    assert [p["selection"] for p in phases] == [6.0, 4.0]
