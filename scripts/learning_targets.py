@@ -56,10 +56,11 @@ def methods_of(results: dict) -> list[str]:
 
 
 def gate(search_dir: Path) -> list[dict]:
-    """Each trained finalist of a search: whether the gate kept its policy (`cuts_with`) and how many of
-    its selection trials it won (cut better than its untrained start on the same trial):
-    trained from a still start (`train/`; `still/train/` in a `shared` search) or fine-tuned
-    from the shared policy (`finetune/`)."""
+    """Each trained finalist of a search: whether the gate kept its policy (`cuts_with`), how
+    many of its selection trials it won (cut better than its untrained start on the same
+    trial), whether it was fine-tuned from the shared policy (`finetune/`; else trained from a
+    still start: `train/`, `still/train/` in a `shared` search) and, refused, held still
+    where its start was the shared policy (`held_still`)."""
     out = []
     root = search_dir / "candidates"
     for d in sorted(d for g in ("*/train", "*/still/train", "*/finetune") for d in root.glob(g)):
@@ -67,16 +68,19 @@ def gate(search_dir: Path) -> list[dict]:
         if trained is None or start is None or "selection_trials_mm2" not in trained:
             continue  # not finished, or a run from before the selection trials were kept
         pairs = zip(trained["selection_trials_mm2"], trained["untrained_selection_trials_mm2"])
-        out.append(dict(candidate=d.relative_to(root).parts[0], kept=cuts_with(trained, start) == "trained",
+        cuts = cuts_with(trained, start)
+        out.append(dict(candidate=d.relative_to(root).parts[0], kept=cuts == "trained",
                         won=sum(a < b for a, b in pairs),
-                        trials=len(trained["selection_trials_mm2"])))
+                        trials=len(trained["selection_trials_mm2"]),
+                        fine_tuned=d.name == "finetune", held_still=cuts == "still"))
     return out
 
 
 def gate_lines(results: dict) -> list[str]:
     """Selection trials won by the kept and the refused finalists, per method."""
-    lines = ["| method | finalists | kept | trials won by the kept | by the refused |",
-             "| --- | --- | --- | --- | --- |"]
+    lines = ["| method | finalists | fine-tuned | kept | trials won by the kept | by the refused "
+             "| fine-tunes refused for holding still |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     learned = [m for m in LEARNED if m in methods_of(results)]
     for m in learned:
         seen = {}  # a pinless MDRLT-2 repeats MDRLT-1's search: count each search once
@@ -85,8 +89,11 @@ def gate_lines(results: dict) -> list[str]:
         fins = [g for gs in seen.values() for g in gs]
         won = {k: sorted(g["won"] for g in fins if g["kept"] == k) for k in (True, False)}
         n = {g["trials"] for g in fins}
-        lines.append(f"| {m} | {len(fins)} | {len(won[True])} | {_counts(won[True])} | "
-                     f"{_counts(won[False])} |" + ("" if len(n) <= 1 else " (mixed trials)"))
+        tuned = sum(g.get("fine_tuned", False) for g in fins)
+        still = sum(g.get("held_still", False) for g in fins)
+        lines.append(f"| {m} | {len(fins)} | {tuned} | {len(won[True])} | {_counts(won[True])} | "
+                     f"{_counts(won[False])} | {still} |"
+                     + ("" if len(n) <= 1 else " (mixed trials)"))
     n = sorted({g["trials"] for r in results.values() for m in learned for g in r[m]["gate"]})
     return lines + ["", f"Won: of {'/'.join(map(str, n)) or 'no'} selection trials per finalist, "
                     "as many finalists (count × wins)."]

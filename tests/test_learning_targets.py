@@ -100,25 +100,29 @@ def test_the_gate_counts_selection_trials_won_by_kept_and_refused_finalists(tmp_
     trials' mean; `won` counts trials cut better than the start on the same trial."""
     write_run(tmp_path)
 
-    def finalist(contour, method, name, trained, start, nominal=(1.0, 2.0)):
+    def finalist(contour, method, name, trained, start, nominal=(1.0, 2.0), still=None,
+                 run="train"):
         d = tmp_path / "contours" / contour / f"search_{method}" / "candidates" / name
-        (d / "train").mkdir(parents=True)
+        (d / run).mkdir(parents=True)
         (d / "result.json").write_text(json.dumps(dict(score_mm2=nominal[1], unstable=False)))
-        (d / "train" / "result.json").write_text(json.dumps(dict(
+        (d / run / "result.json").write_text(json.dumps(dict(
             score_mm2=nominal[0], unstable=False, selection_mm2=sum(trained) / len(trained),
             selection_trials_mm2=trained, untrained_selection_mm2=sum(start) / len(start),
-            untrained_selection_trials_mm2=start)))
+            untrained_selection_trials_mm2=start,
+            **({} if still is None else dict(still_selection_mm2=still)))))
 
     finalist("one", "sdrlt", "0_03", [1, 2, 9], [2, 3, 4])  # wins 2 of 3, mean 4 = 3: refused
     finalist("two", "sdrlt", "0_01", [1, 2, 3], [2, 3, 4])  # 3 of 3, kept
     finalist("two", "mdrlt1", "1_02", [1, 2, 3], [2, 3, 4], nominal=(3.0, 2.0))  # nominal lost
+    # fine-tuned from the shared policy: beats it, but holding still beats both
+    finalist("two", "mdrlt2", "0_04", [1, 2, 3], [2, 3, 4], still=1.5, run="finetune")
     results = lt.load([tmp_path])
     assert results["one"]["sdrlt"]["gate"] == [dict(candidate="0_03", kept=False, won=2,
-                                                   trials=3)]
+                                                   trials=3, fine_tuned=False, held_still=False)]
     rows = {line.split(" | ")[0].lstrip("| "): line for line in lt.gate_lines(results)}
-    assert rows["sdrlt"] == "| sdrlt | 2 | 1 | 1 × 3 | 1 × 2 |"
-    assert rows["mdrlt1"] == "| mdrlt1 | 1 | 0 | – | 1 × 3 |"
-    assert rows["mdrlt2"] == "| mdrlt2 | 0 | 0 | – | – |"
+    assert rows["sdrlt"] == "| sdrlt | 2 | 0 | 1 | 1 × 3 | 1 × 2 | 0 |"
+    assert rows["mdrlt1"] == "| mdrlt1 | 1 | 0 | 0 | – | 1 × 3 | 0 |"
+    assert rows["mdrlt2"] == "| mdrlt2 | 1 | 1 | 0 | – | 1 × 3 | 1 |"
 
 
 def test_a_run_of_some_methods_measures_the_targets_it_can(tmp_path):
