@@ -15,7 +15,9 @@ Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
 SDRLT: one "segment" (the whole contour), candidates anywhere on the sheet away from it.
 
 Run directory: `manifest.json`, `candidates/S_NN/` (a training run and `result.json` each;
-a finalist's base offset search, where its profile has one, in `train_base.json`),
+a finalist's base offset search, where its profile has one, in `train_base.json`; in a
+shared search, the candidate held still in `still/`, a finalist trained from there in
+`still/train/`, one fine-tuned from the shared policy in `finetune/`),
 `combinations/*.json`, `selection.json`. Rerunning the same command resumes.
 """
 
