@@ -170,7 +170,7 @@ def selection_scores(job: CandidateJob, policy, start, config: Config, trials: i
     varied selection trials of `config`, numbered from `SELECTION_TRIAL0` (never an
     evaluation trial), and each trial's (`..._trials_mm2`)."""
     out = {}
-    runs = (("", policy), ("untrained_", start)) + ((("still_", None),) if start else ())
+    runs = [("", policy), ("untrained_", start)] + ([("still_", None)] if start is not None else [])
     for k, pol in runs:
         scores = [candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0]
                   for t in range(trials)]
