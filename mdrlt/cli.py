@@ -284,15 +284,14 @@ def cmd_train(args) -> int:
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
     grid = prof.base_offsets() if prof else ()
+    path = prof.base_path if prof else None
     _say_cost(args, f"{c.name} {cfg.algorithm.upper()}", Counter(
-        episodes=max(len(grid) - 1, 0), policies=1, steps=cfg.iterations * cfg.batch))
-    if grid:  # like the profile's finalists: a residual pull around the best held offset
-        from dataclasses import replace
-
-        from mdrlt.search.jobs import CandidateJob, base_offset
-        job = CandidateJob(c, task, cfg, str(out), args.seed, 0, base_grid=grid,
-                           base_search=prof.base_search)
-        task = replace(task, base_offset_mm=base_offset(job, out))
+        episodes=max(len(grid) - 1, 0) + (path.episodes() if path else 0), policies=1,
+        steps=cfg.iterations * cfg.batch))
+    if grid or path:  # like the profile's finalists: a residual pull around the best base
+        from mdrlt.search.jobs import CandidateJob, searched_base
+        task = searched_base(CandidateJob(c, task, cfg, str(out), args.seed, 0, base_grid=grid,
+                                          base_search=prof.base_search, base_path=path), out)
     summary = train_policy(c, task, cfg, args.out, quiet=args.json, overwrite=args.overwrite)
     print(json.dumps(summary) if args.json else
           f"policy: {summary['policy']}  ({summary['iterations']} iterations, mean score "

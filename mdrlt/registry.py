@@ -68,6 +68,26 @@ def check_base_search(name: str):
         raise ValueError(f"unknown base search {name!r}; choose from {', '.join(BASE_SEARCHES)}")
 
 
+@dataclass(frozen=True)
+class PathSearch:
+    """How a finalist searches a pull path before training (`search.jobs.best_base_path`):
+    the cross-entropy method over paths through `knots` target offsets (mm) spread evenly over
+    its episode, each within +-`offset_mm` of the grasp point; `rounds` rounds of `samples`
+    paths drawn around the mean (first: the base offset held throughout, std `std_mm`), each
+    refitted to its best `elite`; the best path cut (or the start) is kept."""
+
+    knots: int = 4
+    rounds: int = 3
+    samples: int = 20
+    elite: int = 5
+    std_mm: float = 4.0
+    min_std_mm: float = 0.5  #: a refitted std never falls below this (mm)
+
+    def episodes(self) -> int:
+        """Nominal episodes one search cuts (its start and every sample)."""
+        return 1 + self.rounds * self.samples
+
+
 def ranking_score(score_mm2: float, unstable: bool) -> float:
     """A score to choose by: an unstable cut ranks behind every stable one."""
     return score_mm2 + (UNSTABLE_PENALTY_MM2 if unstable else 0.0)
@@ -124,6 +144,10 @@ class SearchProfile:
     #: 14 anchors it scores 10.4 offsets and picks the grid's best on 72,
     #: `scripts/base_search_replay.py`)
     base_search: str = "grid"
+    #: continuous target offsets, finalists > 0: after the base offset, a finalist searches a
+    #: pull path that starts from it (`PathSearch`; `TensionTaskConfig.base_path_mm`), and its
+    #: policy learns a residual pull around the path; None: no path
+    base_path: PathSearch | None = None
     #: multi-point searches: every stroke after the first may also keep the previous stroke's
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
     #: more option of the evaluation phase beside the `max_combinations` bound
@@ -139,6 +163,7 @@ class SearchProfile:
     sdrlt_finalists: int = 0
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
+                                                 "base_path": None,
                                                  "base_search": "grid", "keep_pinch": False,
                                                  "choose_pins": False, "sdrlt_finalists": 0}
 
@@ -259,6 +284,11 @@ PROFILES["shared"] = replace(PROFILES["pull3"], policy="shared")
 #: refused for, must also cut the selection trials better than holding still
 #: (`search.jobs.cuts_with`)
 SHARED_SEARCH = 2
+#: "pull3" where each finalist also searches a pull path from its base offset before
+#: training (`PathSearch`: 61 nominal episodes), and its policy learns a residual pull around
+#: the path: the constant offsets of the grid miss pulls that change over the cut
+#: (docs/learning.md, "Pull paths")
+PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
 DEFAULT_PROFILE = "pull3"
 
 
@@ -272,7 +302,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, shared=30, trained=10, paper=30)
+                           pull3=30, paths=30, shared=30, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
@@ -291,7 +321,8 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         policies = prof.policies_trained(method, n)
         scored = m * (1 if method == "sdrlt" else n) * (2 if prof.policy == "shared" else 1)
         combos = 0 if method == "sdrlt" else prof.combinations(m, n)
-        base = policies * max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
+        base = policies * (max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
+                           + (prof.base_path.episodes() if prof.base_path else 0))
         joints = len(joint_points(contour, split_segments(contour)))  # one pin each
         pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
         if not trained:

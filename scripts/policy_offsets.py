@@ -1,12 +1,18 @@
-"""How far a target-offset policy moves the gripper, and how much it explores (mm).
+"""How far a policy moves the gripper, and how much it explores (mm).
 
 For a training run folder (`mdrlt train --out RUN`, or a search's `candidates/K_II/train`),
 replays the first `--steps` states of its nominal episode holding still, then prints, per
 checkpoint, the median over those states of the most likely offset and of the exploration
 noise's std (gSDE: the last hidden layer times the noise matrix's std; else the policy's
-std), both per action dimension and in mm (`offset_mm` of the run's task).
+std), both per action dimension and in mm (`offset_mm` of the run's task). That needs a
+target-offset run.
 
-Usage: python scripts/policy_offsets.py RUN CONTOUR [CHECKPOINT ...]
+With `--replay`, any run (discrete, increment or offset actions): cuts the nominal episode
+with each checkpoint's most likely actions and prints the gripper's displacement from its
+grasp point (mm): the largest, the median over the episode's steps and the last, in the
+sheet's plane, with the episode's score.
+
+Usage: python scripts/policy_offsets.py RUN CONTOUR [CHECKPOINT ...] [--replay]
        (default checkpoints: iteration 0, the last iteration and policy.zip)
 """
 
@@ -19,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from shapes import cli
 
+from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.envs.suite import TensionTaskConfig
@@ -26,13 +33,25 @@ from mdrlt.errors import MdrltError
 from mdrlt.train import load_policy
 
 
+def task_of(run: Path) -> TensionTaskConfig:
+    """The run's task on its nominal sheet (a run of today's default sheet only)."""
+    task = json.loads((run / "config.json").read_text()).get("task")
+    if task is None:
+        raise MdrltError(f"{run}: a pool's run (a shared policy or its fine-tune) has no one "
+                         "task; give a single-task run")
+    config = Config().nominal()
+    if task.get("config") != json.loads(json.dumps(config.to_dict())):
+        raise MdrltError(f"{run}: trained on another sheet than today's nominal default")
+    return TensionTaskConfig(**{k: v for k, v in task.items() if k != "config"}, config=config)
+
+
 def states(run: Path, contour: str, steps: int) -> tuple[np.ndarray, float]:
     """The first `steps` observations of the run's nominal episode held still, and the
     task's offset range (mm)."""
-    task = json.loads((run / "config.json").read_text())["task"]
-    cfg = TensionTaskConfig(**{k: v for k, v in task.items() if k != "config"})
+    cfg = task_of(run)
     if cfg.discrete or not cfg.offset_mm:
-        raise MdrltError(f"{run}: not a target-offset run (discrete or increment actions)")
+        raise MdrltError(f"{run}: not a target-offset run (discrete or increment actions); "
+                         "--replay measures any run")
     env = PatternCuttingEnv(load_contour(contour), **vars(cfg))
     obs, _ = env.reset(seed=0)
     out = [obs]
@@ -60,16 +79,40 @@ def offsets(policy_path: Path, obs: np.ndarray, offset_mm: float) -> dict:
                 median_noise_std_mm=np.round(offset_mm * np.median(noise, 0), 3).tolist())
 
 
+def motion(policy_path: Path, run: Path, contour: str) -> dict:
+    """The gripper's displacement (mm, in the sheet's plane) over the nominal episode cut
+    with the policy's most likely actions."""
+    env = PatternCuttingEnv(load_contour(contour), **vars(task_of(run)))
+    model = load_policy(policy_path)
+    obs, _ = env.reset(seed=0)
+    xy, done, info = [], False, {}
+    while not done:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, _, done, _, info = env.step(action)
+        xy.append(env.episode.gripper_displacement_mm()[:2])
+    moved = np.linalg.norm(xy, axis=1).tolist()
+    return dict(checkpoint=policy_path.name, steps=len(moved),
+                last_xy_mm=np.round(xy[-1], 3).tolist(),
+                max_mm=round(max(moved), 3), median_mm=round(float(np.median(moved)), 3),
+                last_mm=round(moved[-1], 3), score_mm2=round(float(info["score_mm2"]), 3))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="a training run folder (config.json, checkpoints/)")
     ap.add_argument("contour", help="the contour it trained on (name or file)")
     ap.add_argument("checkpoints", nargs="*", type=Path)
     ap.add_argument("--steps", type=int, default=60, help="states of the nominal episode")
-    args = ap.parse_args()
+    ap.add_argument("--replay", action="store_true",
+                    help="cut the nominal episode with each checkpoint; print how far it moves")
+    args = ap.parse_intermixed_args()
     cps = sorted((args.run / "checkpoints").glob("iter_*.zip"))
     paths = args.checkpoints or [p for p in (cps[:1] + cps[-1:] + [args.run / "policy.zip"])
                                  if p.is_file()]
+    if args.replay:
+        for p in paths:
+            print(json.dumps(motion(p, args.run, args.contour)), flush=True)
+        return
     obs, offset_mm = states(args.run, args.contour, args.steps)
     for p in paths:
         print(json.dumps(offsets(p, obs, offset_mm)), flush=True)

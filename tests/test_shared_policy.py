@@ -216,8 +216,9 @@ def test_a_finalist_that_neither_fine_tune_nor_shared_policy_helps_holds_still(
         monkeypatch.setattr(multipoint, "run_jobs", lambda *a, **k: [dict(
             shared, score_mm2=39.0, selection_mm2=selection, untrained_selection_mm2=50.0,
             still_selection_mm2=still)])
-        (j, r), = multipoint._train_finalists([[(job, shared)]], 1, TrainConfig(), 5, (), "grid",
-                                             None, "local", 1, None, "", True)[0][0]
+        (j, r), = multipoint._train_finalists([[(job, shared)]], 1, TrainConfig(), 5,
+                                             ((), "grid", None), None, "local", 1, None, "",
+                                             True)[0][0]
         return j, r
     j, r = fine_tuned(selection=52.0, still=45.0)  # both lose to holding still
     assert j.policy is None and not j.task.site_obs and j.out_dir.endswith("still")

@@ -8,8 +8,8 @@ keywords: the fields of `TensionTaskConfig`, `environment_kwargs` and `random`.
 MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2):
 - actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
   "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`, or continuous
-  target offsets from the grasp point (`offset_mm` around `base_offset_mm`, approached at
-  `move_mm` per action); a move that would take the gripper beyond
+  target offsets from the grasp point (`offset_mm` around `base_offset_mm`, or around the
+  path `base_path_mm` where given, approached at `move_mm` per action); a move that would take the gripper beyond
   `max_gripper_displacement_mm` from its grasp point is ignored.
 - observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
   rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
@@ -85,6 +85,11 @@ class TensionTaskConfig:
     #: policy whose mean starts at 0 holds it and learns a residual pull around it (a search
     #: finds it: `mdrlt.search.jobs.best_base_offset`)
     base_offset_mm: tuple[float, float] = (0.0, 0.0)
+    #: target offsets only, where given instead of `base_offset_mm`: the offsets (mm, sheet
+    #: plane) an action of 0 holds at knots spread evenly over the trajectory points of the
+    #: task's strokes, interpolated linearly between them (a search finds them:
+    #: `mdrlt.search.jobs.best_base_path`)
+    base_path_mm: tuple[tuple[float, float], ...] = ()
     #: observe where the grasp point and the nearest fixed pin are relative to the blade
     #: (`site`): what a policy shared across pinch points and contours needs to see
     site_obs: bool = False
@@ -93,7 +98,8 @@ class TensionTaskConfig:
     reward: str = "dense"
     config: Config = field(default_factory=Config)
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
-    LATER_FIELDS: ClassVar[dict[str, object]] = {"base_offset_mm": (0.0, 0.0), "reward": "dense"}
+    LATER_FIELDS: ClassVar[dict[str, object]] = {"base_offset_mm": (0.0, 0.0),
+                                                 "base_path_mm": (), "reward": "dense"}
 
 
 class Physics(engine.Physics):
@@ -207,7 +213,7 @@ class TensionTask(base.Task):
             move = _MOVES[int(action) + (0 if self.cfg.stay else 1)] * self.cfg.move_mm
         elif self.cfg.offset_mm > 0:
             move = self._frame(e) @ np.clip(np.asarray(action, float), -1, 1) \
-                * self.cfg.offset_mm + self.cfg.base_offset_mm - here
+                * self.cfg.offset_mm + self._base(e) - here
             n = np.linalg.norm(move)
             move *= min(1.0, self.cfg.move_mm / n) if n > 0 else 0.0
         else:
@@ -215,6 +221,18 @@ class TensionTask(base.Task):
         d = here + move
         if np.linalg.norm(d) <= e.config.cut.max_gripper_displacement_mm + 1e-9:
             e.move_gripper(d)
+
+    def _base(self, e: Episode) -> np.ndarray:
+        """The offset (mm) an action of 0 holds now: `base_offset_mm`, or `base_path_mm` at
+        the fraction of the task's trajectory points cut so far."""
+        if not self.cfg.base_path_mm:
+            return np.asarray(self.cfg.base_offset_mm, float)
+        sizes = [len(e.trajectory[k]) for k in range(self.first, self.last + 1)]
+        done = sum(sizes[:e.stroke - self.first]) + e.index
+        at = np.linspace(0.0, 1.0, len(self.cfg.base_path_mm))
+        knots = np.asarray(self.cfg.base_path_mm, float)
+        p = done / max(sum(sizes) - 1, 1)
+        return np.array([np.interp(p, at, knots[:, 0]), np.interp(p, at, knots[:, 1])])
 
     def _frame(self, e: Episode) -> np.ndarray:
         """Columns: the target offset's axes in the sheet plane (`offset_frame`)."""

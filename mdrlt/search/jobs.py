@@ -3,7 +3,7 @@ candidate pinch point; cut a contour with one learned policy per stroke."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +14,8 @@ from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
 from mdrlt.episode import Episode, EpisodeResult
 from mdrlt.plan import make_plan
-from mdrlt.registry import MOST_LIKELY_ACTION, SELECTION_TRIAL0, check_base_search, ranking_score
+from mdrlt.registry import (MOST_LIKELY_ACTION, SELECTION_TRIAL0, PathSearch, check_base_search,
+                            ranking_score)
 from mdrlt.rundir import finished, write_json
 from mdrlt.train import TrainConfig, load_policy, readable, train_policy
 
@@ -45,6 +46,8 @@ class CandidateJob:
     #: descent from holding still ("descent", `lattice_descent`)
     base_grid: tuple = ()
     base_search: str = "grid"
+    #: with `train`: then a pull path to search from the base offset (`best_base_path`)
+    base_path: PathSearch | None = None
 
     @property
     def policy(self) -> Path | None:
@@ -70,8 +73,8 @@ def run_candidate(job: CandidateJob) -> dict:
         return {**res, "resumed": True}
     summary = None
     out.mkdir(parents=True, exist_ok=True)
-    if job.train is not None and job.base_grid:
-        job = replace(job, task=replace(job.task, base_offset_mm=base_offset(job, out)))
+    if job.train is not None:
+        job = replace(job, task=searched_base(job, out))
     if job.train is not None:
         from mdrlt.shared import SharedMdp  # (mdrlt.shared imports the searches' pieces)
         on = (SharedMdp().pool(((job.contour, job.task),)), None) if job.init_policy else \
@@ -83,6 +86,8 @@ def run_candidate(job: CandidateJob) -> dict:
                score_mm2=score, unstable=unstable, training=summary)
     if job.base_grid:
         res["base_offset_mm"] = list(job.task.base_offset_mm)
+    if job.base_path:
+        res["base_path_mm"] = [list(k) for k in job.task.base_path_mm]
     if job.train is not None and job.selection_trials:
         start, = load_policies([job.init_policy])
         res.update(selection_scores(job, policy, start, job.selection_config,
@@ -162,6 +167,59 @@ def base_offset(job: CandidateJob, out: Path) -> tuple[float, float]:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_json(path, res)
     return tuple(res["base_offset_mm"])
+
+
+def searched_base(job: CandidateJob, out: Path) -> TensionTaskConfig:
+    """The job's task with the base its policy learns around: the offset of its `base_grid`
+    (`base_offset`), then the path of its `base_path` search from there (`base_path`)."""
+    task = job.task
+    if job.base_grid:
+        task = replace(task, base_offset_mm=base_offset(job, out))
+    if job.base_path:
+        task = replace(task, base_path_mm=base_path(replace(job, task=task), out))
+    return task
+
+
+def best_base_path(job: CandidateJob, search: PathSearch, config: Config) \
+        -> tuple[tuple[tuple[float, float], ...], list[float]]:
+    """The path of target offsets that, held by `HoldBase`, cuts the candidate's episode of
+    `config` (trial 0) best: a cross-entropy search (`PathSearch`) from the task's base offset
+    held throughout, seeded by the job's seed, index and segment; the best path cut (the
+    start where none cut better) and every score, the start's first."""
+    lim = job.task.offset_mm
+
+    def held(knots) -> float:
+        task = replace(job.task, base_path_mm=tuple((float(x), float(y)) for x, y in knots))
+        return ranking_score(*candidate_score(replace(job, task=task), HoldBase(), config, 0))
+
+    rng = np.random.default_rng([job.seed, job.index, 0 if job.task.segment is None
+                                 else job.task.segment + 1])
+    mean = np.tile(np.asarray(job.task.base_offset_mm, float), (search.knots, 1))
+    std = np.full_like(mean, search.std_mm)
+    best, scores = mean, [held(mean)]
+    for _ in range(search.rounds):
+        paths = np.clip(mean + std * rng.standard_normal((search.samples, *mean.shape)),
+                        -lim, lim)
+        got = [held(p) for p in paths]
+        if min(got) < min(scores):
+            best = paths[int(np.argmin(got))]
+        scores += got
+        elite = paths[np.argsort(got, kind="stable")[:search.elite]]
+        mean, std = elite.mean(0), np.maximum(elite.std(0), search.min_std_mm)
+    return tuple((float(x), float(y)) for x, y in np.round(best, 6)), scores
+
+
+def base_path(job: CandidateJob, out: Path) -> tuple[tuple[float, float], ...]:
+    """The job's pull path, searched on its nominal episode from its base offset (kept
+    beside its training run, in `<out>_path.json`, with every path's score)."""
+    path = out.with_name(f"{out.name}_path.json")
+    settings = dict(search=asdict(job.base_path), start_mm=list(job.task.base_offset_mm))
+    if (res := finished(path)) is None or any(res.get(k) != v for k, v in settings.items()):
+        best, scores = best_base_path(job, job.base_path, nominal(job.task.config))
+        res = dict(**settings, base_path_mm=[list(k) for k in best], scores_mm2=scores)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json(path, res)
+    return tuple(tuple(k) for k in res["base_path_mm"])
 
 
 def selection_scores(job: CandidateJob, policy, start, config: Config, trials: int) -> dict:

@@ -157,11 +157,12 @@ def mdrlt2_pin_test(contour: Contour, profile: str | SearchProfile, config: Conf
 
 
 def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0),
-          site_obs: bool | None = None) -> TensionTaskConfig:
+          site_obs: bool | None = None, path=()) -> TensionTaskConfig:
     """A candidate's task (`site_obs` None: observing the grasp site in a shared search)."""
     prof = manifest.get("profile", {})  # runs made before profiles carried the action model
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
                              base_offset_mm=(float(base[0]), float(base[1])),
+                             base_path_mm=tuple((float(x), float(y)) for x, y in path),
                              move_mm=prof.get("move_mm", 1.0), discrete=prof.get("discrete", True),
                              offset_mm=prof.get("offset_mm", 0.0),
                              site_obs=prof.get("policy") == "shared" if site_obs is None
@@ -230,7 +231,8 @@ def run_search(contour: Contour, variant: str, out_dir,
     if ranked and prof.finalists > 0:
         per_stroke, trained = _train_finalists(
             per_stroke, prof.finalists_of(variant), train, prof.selection_trials,
-            prof.base_offsets(), prof.base_search, config, executor, workers, ray_address,
+            (prof.base_offsets(), prof.base_search, prof.base_path), config, executor, workers,
+            ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
             quiet)
 
@@ -263,6 +265,7 @@ def run_search(contour: Contour, variant: str, out_dir,
         fixed_pins=manifest["fixed_pins"],
         pinch_points=[list(j.task.pinch_mm) for j in chosen],
         base_offsets_mm=[list(j.task.base_offset_mm) for j in chosen],
+        base_paths_mm=[[list(k) for k in j.task.base_path_mm] for j in chosen],
         site_obs=[j.task.site_obs for j in chosen],
         policies=[_str(j.policy and j.policy.relative_to(out)) for j in chosen],
         kept_pinch=[j.index == KEEP for j in chosen],
@@ -286,7 +289,7 @@ def _combination(per_stroke, pick) -> tuple[list, str]:
         if i == KEEP:
             last = js[-1]
             js.append(replace(last, index=KEEP, train=None, init_policy=None, task=replace(
-                last.task, segment=k, base_offset_mm=(0.0, 0.0))))
+                last.task, segment=k, base_offset_mm=(0.0, 0.0), base_path_mm=())))
         else:
             js.append(per_stroke[k][i][0])
     return js, "-".join("kk" if i == KEEP else f"{i:02d}" for i in pick)
@@ -313,23 +316,26 @@ def _str(path) -> str | None:
 
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
-                     base_grid: tuple, base_search: str, config: Config, executor, workers,
-                     ray_address, what: str, quiet: bool):
+                     base: tuple, config: Config, executor, workers, ray_address, what: str,
+                     quiet: bool):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
     only where it scores better on the nominal episode and (`selection_trials` > 0) on the
     mean of that many varied selection trials of `config`; a fine-tuned one, and the shared
     policy it was refused for, only where they also cut those trials better than holding
-    still (`jobs.cuts_with`; else the finalist holds still). With a `base_grid`, a finalist
-    trained from scratch learns a residual pull around the best offset of the grid
-    (`jobs.best_base_offset`, by `base_search`), and its task holds that offset wherever the
-    policy is kept. Returns the updated per-stroke
+    still (`jobs.cuts_with`; else the finalist holds still). `base` is (base_grid,
+    base_search, base_path): with a grid, a finalist trained from scratch learns a residual
+    pull around the best offset of the grid (`jobs.best_base_offset`, by `base_search`) or,
+    with a `base_path` search, around the best path from it (`jobs.best_base_path`), and its
+    task holds that base wherever the policy is kept. Returns the updated per-stroke
     (job, result) lists and the number of policies trained."""
+    base_grid, base_search, base_path = base
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
                     base_grid=() if job.init_policy else base_grid, base_search=base_search,
+                    base_path=None if job.init_policy else base_path,
                     out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
@@ -341,6 +347,9 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
             if "base_offset_mm" in res:
                 job = replace(job, task=replace(job.task,
                                                 base_offset_mm=tuple(res["base_offset_mm"])))
+            if "base_path_mm" in res:
+                job = replace(job, task=replace(job.task, base_path_mm=tuple(
+                    tuple(k) for k in res["base_path_mm"])))
             out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
         elif kind == "still":  # neither the fine-tune nor the shared policy beat holding still
             hold = held_still(start)
@@ -391,8 +400,9 @@ def load_run(contour: Contour, run_dir, method: str, config: Config | None = Non
     bases = sel.get("base_offsets_mm", [(0.0, 0.0)] * len(sel["pinch_points"])) * \
         (n if whole else 1)  # searches before base offsets held still around the pinch
     sites = sel.get("site_obs", [None] * len(sel["pinch_points"])) * (n if whole else 1)
-    tasks = [_task(man, p, None if whole else k, config, b, o)
-             for k, (p, b, o) in enumerate(zip(pinches, bases, sites))]
+    paths = sel.get("base_paths_mm", [[]] * len(sel["pinch_points"])) * (n if whole else 1)
+    tasks = [_task(man, p, None if whole else k, config, b, o, w)
+             for k, (p, b, o, w) in enumerate(zip(pinches, bases, sites, paths))]
     dirs = [None if d is None else run / d for d in (sel["policies"] * (n if whole else 1))]
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
                    tuple(tuple(p) for p in pinches))
