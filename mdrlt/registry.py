@@ -29,8 +29,11 @@ PIN_SETTINGS = ("profile.search.choose_pins",)
 #: (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
-IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
-           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW for m in ("sfp", "stp")},
+#: ... and the baselines train nothing, so no finalist's pull path matters to them
+PATH_SETTINGS = ("profile.search.base_path",)
+IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS,
+           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + PATH_SETTINGS
+              for m in ("sfp", "stp")},
            "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW,
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + ("profile.name",)}

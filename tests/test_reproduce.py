@@ -373,3 +373,25 @@ def test_keep_check_counts_kept_strokes_and_compares_the_shared_combinations(tmp
     assert keep_check.check(old)["kept"] == {"mdrlt1": {}, "mdrlt2": {}}
     with pytest.raises(MdrltError, match="not a `mdrlt reproduce` folder"):
         keep_check.searches(tmp_path / "nothing")
+
+
+def test_the_baselines_are_reused_from_a_run_without_pull_paths(tmp_path, monkeypatch):
+    """NTB, SFP and STP train nothing: a profile that adds finalists' pull paths takes them
+    from a run without (`registry.PATH_SETTINGS`); SDRLT's search differs, and runs again."""
+    from mdrlt.registry import PathSearch
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_path", replace(TINY, base_path=PathSearch()))
+    for name in ("tiny", "tiny_path"):
+        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    old, new = tmp_path / "old", tmp_path / "new"
+    kw = dict(trials=1, workers=1, config=SMALL, quiet=True, methods=("ntb", "sfp", "stp"))
+    experiments.reproduce([load_contour("H")], old, profile="tiny", **kw)
+    experiments.reproduce([load_contour("H")], new, profile="tiny_path", reuse=[old], **kw)
+    for m in ("ntb", "sfp", "stp"):
+        assert json.loads(experiments.method_path(new, "H", m).read_text())["reused_from"] \
+            == str(old), m
+    theirs, mine = (json.loads((f / "contours" / "H" / "settings.json").read_text())
+                    for f in (old, new))
+    assert experiments.reusable("sfp", theirs, mine) and \
+        not experiments.reusable("sdrlt", theirs, mine)
