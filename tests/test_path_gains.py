@@ -1,0 +1,27 @@
+"""scripts/path_gains.py reads a `paths` finalist's four nominal scores: held still, at its
+base offset (the path search's start), along its path and with its trained residual policy."""
+
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import path_gains  # noqa: E402
+
+
+def _json(path: Path, obj):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(obj))
+
+
+def test_a_finalist_reads_still_offset_path_and_trained_and_the_gate(tmp_path):
+    for name, trained, sel in (("0_00", 60.0, 70.0), ("0_01", 95.0, 99.0)):
+        c = tmp_path / "candidates" / name
+        _json(c / "result.json", dict(score_mm2=100.0, unstable=False))
+        _json(c / "train_path.json", dict(scores_mm2=[90.0, 80.0, 75.0, 85.0]))
+        _json(c / "train" / "result.json", dict(score_mm2=trained, unstable=False,
+                                                selection_mm2=sel, untrained_selection_mm2=98.0))
+    _json(tmp_path / "candidates" / "0_02" / "result.json", dict(score_mm2=120.0))  # not a finalist
+    a, b = path_gains.finalists(tmp_path)
+    assert a == dict(still=100.0, offset=90.0, path=75.0, trained=60.0, kept=True)
+    assert b["trained"] == 95.0 and not b["kept"]  # worse than still on the selection trials
