@@ -99,15 +99,3 @@ def test_a_path_search_records_the_paths_its_evaluation_follows(tmp_path, monkey
     nominal = multipoint.cut_with_run(c, out, variant, trials=1, seed=0, config=SMALL.nominal())
     assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(
         sel["best_symmetric_difference_mm2"], abs=1e-3)  # the evaluation follows the same paths
-
-
-def test_a_segments_path_is_scored_with_the_strokes_after_it_held_still(tmp_path):
-    h = load_contour("H")
-    whole = CandidateJob(h, replace(TARGETS, pinch_mm=(60.0, 50.0)), None, str(tmp_path), 0, 0)
-    first = replace(whole, task=replace(whole.task, segment=0))
-    rest, _ = candidate_score(first, None, SMALL, 0, through_end=True)
-    # stroke 0 and every later stroke held still: the whole contour's score (as the
-    # scoring of a partial cut computes it, to 1e-5)
-    assert rest == pytest.approx(candidate_score(whole, None, SMALL, 0)[0], rel=1e-5)
-    assert candidate_score(first, None, SMALL, 0)[0] < \
-        candidate_score(first, None, SMALL, 0, through_end=True)[0]  # its own share only

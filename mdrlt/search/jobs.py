@@ -185,15 +185,12 @@ def best_base_path(job: CandidateJob, search: PathSearch, config: Config) \
     """The path of target offsets that, held by `HoldBase`, cuts the candidate's episode of
     `config` (trial 0) best: a cross-entropy search (`PathSearch`) from the task's base offset
     held throughout, seeded by the job's seed, index and segment; the best path cut (the
-    start where none cut better) and every score, the start's first. A segment's path is
-    scored by the change its stroke and the strokes after it (held still) make: a pull that
-    helps its own stroke can leave the sheet worse for the next (docs/learning.md)."""
+    start where none cut better) and every score, the start's first."""
     lim = job.task.offset_mm
 
     def held(knots) -> float:
         task = replace(job.task, base_path_mm=tuple((float(x), float(y)) for x, y in knots))
-        return ranking_score(*candidate_score(replace(job, task=task), HoldBase(), config, 0,
-                                              through_end=True))
+        return ranking_score(*candidate_score(replace(job, task=task), HoldBase(), config, 0))
 
     rng = np.random.default_rng([job.seed, job.index, 0 if job.task.segment is None
                                  else job.task.segment + 1])
@@ -259,23 +256,21 @@ def cuts_with(trained: dict, untrained: dict) -> str:
     return "start" if trained.get("untrained_selection_mm2", -np.inf) < still else "still"
 
 
-def candidate_score(job: CandidateJob, policy, config: Config, trial: int,
-                    through_end: bool = False) -> tuple[float, bool]:
+def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:
     """The candidate's score (mm²; its segment's, for a segment task, the strokes before it
-    held still; `through_end`: the change its segment and the strokes after it, held still,
-    make) with `policy` (None: holding still) on one episode, and whether it went
+    held still) with `policy` (None: holding still) on one episode, and whether it went
     unstable."""
     task = replace(job.task, config=config)
     ep = _episode(job.contour, task, job.seed, trial)
-    seg, n = job.task.segment, len(ep.plan.order)
-    tasks = [task if seg is None or k == seg else None for k in range(n)]
+    tasks = [task if job.task.segment is None or k == job.task.segment else None
+             for k in range(len(ep.plan.order))]
     policies = [policy if t is not None else None for t in tasks]
-    if seg is not None:  # the strokes before it hold still: the same every time
-        cut_prefix(ep, seg)
-    result = run_policies(ep, tasks, policies, until=None if through_end else seg)
-    score = (ep.partial_symmetric_difference_mm2(n if through_end else seg + 1)
-             - ep.partial_symmetric_difference_mm2(seg)
-             if seg is not None else result.symmetric_difference_mm2)
+    if job.task.segment is not None:  # the strokes before it hold still: the same every time
+        cut_prefix(ep, job.task.segment)
+    result = run_policies(ep, tasks, policies, until=job.task.segment)
+    score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
+             - ep.partial_symmetric_difference_mm2(job.task.segment)
+             if job.task.segment is not None else result.symmetric_difference_mm2)
     return float(score), bool(ep.sim.unstable)
 
 
