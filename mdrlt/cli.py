@@ -284,7 +284,7 @@ def cmd_train(args) -> int:
     from mdrlt.envs.suite import TensionTask
     TensionTask(c, task)  # checks the segment and pinch before any work starts
     grid = prof.base_offsets() if prof else ()
-    path = prof.base_path if prof else None
+    path = prof.base_path if prof and args.segment is None else None  # SDRLT's finalists
     _say_cost(args, f"{c.name} {cfg.algorithm.upper()}", Counter(
         episodes=max(len(grid) - 1, 0) + (path.episodes() if path else 0), policies=1,
         steps=cfg.iterations * cfg.batch))

@@ -29,20 +29,21 @@ PIN_SETTINGS = ("profile.search.choose_pins",)
 #: (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
-#: ... and the baselines train nothing, so no finalist's pull path matters to them
+#: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`)
 PATH_SETTINGS = ("profile.search.base_path",)
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + PATH_SETTINGS
               for m in ("sfp", "stp")},
            "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW,
-           "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + ("profile.name",),
-           "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + ("profile.name",)}
+           "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
+           "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
 #: stroke, so they never regrasp nor keep a pinch point of another stroke (`reproduce
 #: --reuse` copies them and runs the evaluation phase and the trials)
-CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW,
-                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW}
+CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW
+                     + PATH_SETTINGS,
+                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS}
 #: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
 DEFAULT_CANDIDATES = 30
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
@@ -147,9 +148,11 @@ class SearchProfile:
     #: 14 anchors it scores 10.4 offsets and picks the grid's best on 72,
     #: `scripts/base_search_replay.py`)
     base_search: str = "grid"
-    #: continuous target offsets, finalists > 0: after the base offset, a finalist searches a
-    #: pull path that starts from it (`PathSearch`; `TensionTaskConfig.base_path_mm`), and its
-    #: policy learns a residual pull around the path; None: no path
+    #: continuous target offsets, finalists > 0: after the base offset, an SDRLT finalist
+    #: searches a pull path that starts from it (`PathSearch`; `TensionTaskConfig
+    #: .base_path_mm`), and its policy learns a residual pull around the path; None: no path.
+    #: A multi-point search's finalists do not: a segment's score does not see what its pull
+    #: does to the strokes after it, and paths chosen on it cut pts_7 worse (docs/learning.md)
     base_path: PathSearch | None = None
     #: multi-point searches: every stroke after the first may also keep the previous stroke's
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
@@ -287,10 +290,10 @@ PROFILES["shared"] = replace(PROFILES["pull3"], policy="shared")
 #: refused for, must also cut the selection trials better than holding still
 #: (`search.jobs.cuts_with`)
 SHARED_SEARCH = 2
-#: "pull3" where each finalist also searches a pull path from its base offset before
+#: "pull3" where each SDRLT finalist also searches a pull path from its base offset before
 #: training (`PathSearch`: 61 nominal episodes), and its policy learns a residual pull around
 #: the path: the constant offsets of the grid miss pulls that change over the cut
-#: (docs/learning.md, "Pull paths")
+#: (docs/learning.md, "Pull paths"); the multi-point methods are "pull3"'s
 PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
 DEFAULT_PROFILE = "pull3"
 
@@ -325,7 +328,8 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         scored = m * (1 if method == "sdrlt" else n) * (2 if prof.policy == "shared" else 1)
         combos = 0 if method == "sdrlt" else prof.combinations(m, n)
         base = policies * (max(len(prof.base_offsets()) - 1, 0)  # finalists' base searches
-                           + (prof.base_path.episodes() if prof.base_path else 0))
+                           + (prof.base_path.episodes() if prof.base_path and method == "sdrlt"
+                              else 0))
         joints = len(joint_points(contour, split_segments(contour)))  # one pin each
         pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
         if not trained:

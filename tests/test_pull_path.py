@@ -1,6 +1,6 @@
-"""A pull path: a finalist searches target offsets that change over its episode (knots spread
-over its trajectory points), then learns a residual pull around them; an action of 0 follows
-the path, the search is seeded and resumable, and the evaluation cuts the same path."""
+"""A pull path: an SDRLT finalist searches target offsets that change over its episode (knots
+spread over its trajectory points), then learns a residual pull around them; an action of 0
+follows the path, the search is seeded and resumable, and the evaluation cuts the same path."""
 
 import json
 from dataclasses import replace
@@ -77,6 +77,7 @@ def test_the_paths_profile_records_its_search_and_counts_its_episodes():
     more = method_cost(c, "sdrlt", 1, 0, "paths")["episodes"] - \
         method_cost(c, "sdrlt", 1, 0, "pull3")["episodes"]
     assert more == 3 * PathSearch().episodes()  # SDRLT's 3 finalists
+    assert method_cost(c, "mdrlt1", 1, 0, "paths") == method_cost(c, "mdrlt1", 1, 0, "pull3")
 
 
 @pytest.mark.parametrize("variant", ["sdrlt", "mdrlt1"])
@@ -90,9 +91,10 @@ def test_a_path_search_records_the_paths_its_evaluation_follows(tmp_path, monkey
     sel = multipoint.run_search(c, variant, out, "tiny_path", config=SMALL, workers=1,
                                 quiet=True)
     found = sorted(out.glob("candidates/*/train_path.json"))
-    assert len(found) == (1 if variant == "sdrlt" else sel["segments"])
+    assert len(found) == (1 if variant == "sdrlt" else 0)  # SDRLT's finalists only
     for path, policy in zip(sel["base_paths_mm"], sel["policies"]):
-        assert len(path) == (TINY.knots if policy else 0)  # a refused finalist holds still
+        # a refused finalist holds still; a multi-point one learns around its offset
+        assert len(path) == (TINY.knots if policy and variant == "sdrlt" else 0)
     _, tasks, _ = multipoint.load_run(c, out, variant, SMALL)
     n = 1 if variant == "sdrlt" else len(tasks)
     assert [[list(k) for k in t.base_path_mm] for t in tasks[:n]] == sel["base_paths_mm"]

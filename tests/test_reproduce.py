@@ -375,9 +375,9 @@ def test_keep_check_counts_kept_strokes_and_compares_the_shared_combinations(tmp
         keep_check.searches(tmp_path / "nothing")
 
 
-def test_the_baselines_are_reused_from_a_run_without_pull_paths(tmp_path, monkeypatch):
-    """NTB, SFP and STP train nothing: a profile that adds finalists' pull paths takes them
-    from a run without (`registry.PATH_SETTINGS`); SDRLT's search differs, and runs again."""
+def test_all_but_sdrlt_are_reused_from_a_run_without_pull_paths(tmp_path, monkeypatch):
+    """Only SDRLT's finalists search a pull path: a profile that adds them takes the other
+    methods from a run without (`registry.PATH_SETTINGS`); SDRLT's search runs again."""
     from mdrlt.registry import PathSearch
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
     monkeypatch.setitem(multipoint.PROFILES, "tiny_path", replace(TINY, base_path=PathSearch()))
@@ -385,10 +385,11 @@ def test_the_baselines_are_reused_from_a_run_without_pull_paths(tmp_path, monkey
         monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     old, new = tmp_path / "old", tmp_path / "new"
-    kw = dict(trials=1, workers=1, config=SMALL, quiet=True, methods=("ntb", "sfp", "stp"))
+    kw = dict(trials=1, workers=1, config=SMALL, quiet=True,
+              methods=("ntb", "sfp", "stp", "mdrlt1"))
     experiments.reproduce([load_contour("H")], old, profile="tiny", **kw)
     experiments.reproduce([load_contour("H")], new, profile="tiny_path", reuse=[old], **kw)
-    for m in ("ntb", "sfp", "stp"):
+    for m in ("ntb", "sfp", "stp", "mdrlt1"):
         assert json.loads(experiments.method_path(new, "H", m).read_text())["reused_from"] \
             == str(old), m
     theirs, mine = (json.loads((f / "contours" / "H" / "settings.json").read_text())

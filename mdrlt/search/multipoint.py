@@ -327,7 +327,8 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     still (`jobs.cuts_with`; else the finalist holds still). `base` is (base_grid,
     base_search, base_path): with a grid, a finalist trained from scratch learns a residual
     pull around the best offset of the grid (`jobs.best_base_offset`, by `base_search`) or,
-    with a `base_path` search, around the best path from it (`jobs.best_base_path`), and its
+    with a `base_path` search and a whole-contour task (SDRLT), around the best path from it
+    (`jobs.best_base_path`), and its
     task holds that base wherever the policy is kept. Returns the updated per-stroke
     (job, result) lists and the number of policies trained."""
     base_grid, base_search, base_path = base
@@ -335,7 +336,8 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
                     base_grid=() if job.init_policy else base_grid, base_search=base_search,
-                    base_path=None if job.init_policy else base_path,
+                    base_path=None if job.init_policy or job.task.segment is not None
+                    else base_path,
                     out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
