@@ -6,8 +6,9 @@ object per folder and one for all of them together.
   and `cpu_s_by_method` per method;
 - `training_s`: the learned methods' finalists' training runs (their `progress.csv` seconds,
   keep-best nominal episodes included), fine-tunes of the shared policy among them;
-- `base_search_s`, `selection_s`: a finalist's offset search (from the end of the job before
-  it to its `train_base.json`) and its nominal and selection episodes after training (from
+- `base_search_s`, `path_search_s`, `selection_s`: a finalist's offset search (from the end
+  of the job before it to its `train_base.json`), its pull-path search (`paths`: from there
+  to its `train_path.json`) and its nominal and selection episodes after training (from
   `nominal_scores.json` to its `result.json`), by the files' times, which is right for runs of
   one worker (finalists one after another); a gap over 1,000 s (the run was stopped there)
   or below 0 (finalists ran side by side) is left out, counted in `finalists_skipped`;
@@ -62,8 +63,11 @@ def finalists(search: Path) -> list[dict]:
         t_done = (train / "result.json").stat().st_mtime
         training = sum(float(r["wall_s"]) for r in read_progress(train))
         searched = train.name == "train" and base.is_file()
+        walk = train.with_name("train_path.json")
+        walked = searched and walk.is_file()
         r = replay(base) if searched else None
         out.append(dict(base=base.stat().st_mtime - prev if searched else 0.0,
+                        path=walk.stat().st_mtime - base.stat().st_mtime if walked else 0.0,
                         selection=t_done - t_nominal, training=training,
                         descent_share=r["scored"] / r["grid"] if r else 1.0))
         prev = t_done
@@ -71,7 +75,7 @@ def finalists(search: Path) -> list[dict]:
 
 
 def breakdown(folders: list[Path]) -> dict:
-    wall = cpu = training = base = descent = selection = no_pins = 0.0
+    wall = cpu = training = base = path = descent = selection = no_pins = 0.0
     skipped, by_method = 0, Counter()
     for f in folders:
         for name, res in finished_methods(f).items():
@@ -85,17 +89,18 @@ def breakdown(folders: list[Path]) -> dict:
             for m in LEARNED:
                 for ph in finalists(search_path(f, name, m)):
                     training += ph["training"]
-                    if not 0 <= ph["base"] <= GAP_S or not 0 <= ph["selection"] <= GAP_S:
+                    if not all(0 <= ph[k] <= GAP_S for k in ("base", "path", "selection")):
                         skipped += 1
                         continue
                     base += ph["base"]
+                    path += ph["path"]
                     descent += ph["base"] * ph["descent_share"]
                     selection += ph["selection"]
     r = lambda v: round(v, 1)  # noqa: E731
     return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu),
                 cpu_s_by_method={m: r(v) for m, v in by_method.items()}, training_s=r(training),
-                base_search_s=r(base), selection_s=r(selection),
-                other_s=r(wall - training - base - selection), finalists_skipped=skipped,
+                base_search_s=r(base), path_search_s=r(path), selection_s=r(selection),
+                other_s=r(wall - training - base - path - selection), finalists_skipped=skipped,
                 base_search_descent_s=r(descent), mdrlt2_without_pins_s=r(no_pins))
 
 

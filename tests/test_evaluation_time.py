@@ -37,3 +37,17 @@ def test_a_shared_search_counts_its_fine_tunes_and_its_still_start_finalists(tmp
     assert [p["training"] for p in phases] == [90.0, 30.0]
     assert [p["base"] for p in phases] == [20.0, 0.0]  # the fine-tune searched no offset
     assert [p["selection"] for p in phases] == [6.0, 4.0]
+
+
+def test_a_paths_finalist_counts_its_path_search_between_its_offset_search_and_training(
+        tmp_path):
+    s = tmp_path / "search_sdrlt" / "candidates"
+    _file(s / "0_00" / "result.json", "{}", 1000.0)
+    grid = dict(grid=[[0.0, 0.0], [1.0, 0.0]], search="grid", base_offset_mm=[0.0, 0.0],
+                scores_mm2=[1.0, 2.0])
+    _file(s / "0_00" / "train_base.json", json.dumps(grid), 1020.0)
+    _file(s / "0_00" / "train_path.json", "{}", 1065.0)
+    _trained(s / "0_00" / "train", [40.0], 1110.0, 1116.0)
+    phase, = et.finalists(tmp_path / "search_sdrlt")
+    assert (phase["base"], phase["path"], phase["training"], phase["selection"]) == \
+        (20.0, 45.0, 40.0, 6.0)
