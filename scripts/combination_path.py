@@ -1,0 +1,72 @@
+"""Would a pull path searched on the whole contour help a multi-point search? For one stroke
+of a finished search's chosen combination, replace its policy with a pull path (an action of
+0 along it: `HoldBase`) found by the cross-entropy method on the whole contour's nominal cut,
+the other strokes cutting with their own policies; then cut the selection trials with both.
+
+Usage: python scripts/combination_path.py RUN CONTOUR STROKE [--variant mdrlt1]
+Prints one JSON object (mm²): the combination's nominal cut, the stroke holding its base
+offset, each round's best path, and the 5 selection trials' means with the combination and
+with the best path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from shapes import cli
+
+from mdrlt.config import Config
+from mdrlt.contours import load_contour
+from mdrlt.registry import SELECTION_TRIAL0, PathSearch
+from mdrlt.search import multipoint
+from mdrlt.search.jobs import HoldBase, _episode, load_policies, run_policies
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", type=Path, help="a finished multi-point search folder")
+    ap.add_argument("contour", help="the contour it searched (name or file)")
+    ap.add_argument("stroke", type=int, help="the stroke (in cutting order) to search a path for")
+    ap.add_argument("--variant", default="mdrlt1", choices=["mdrlt1", "mdrlt2"])
+    ap.add_argument("--trials", type=int, default=5)
+    args = ap.parse_args()
+    contour, k, search = load_contour(args.contour), args.stroke, PathSearch()
+    _, tasks, dirs = multipoint.load_run(contour, args.run, args.variant, Config().nominal())
+    policies = load_policies(dirs)
+
+    def cut(knots, config=Config().nominal(), trial=0) -> float:
+        ts, ps = [replace(t, config=config) for t in tasks], list(policies)
+        if knots is not None:
+            ts[k], ps[k] = replace(ts[k], base_path_mm=tuple(map(tuple, knots))), HoldBase()
+        ep = _episode(contour, ts[0], 0, trial, [t.pinch_mm for t in ts])
+        return run_policies(ep, ts, ps).symmetric_difference_mm2
+
+    t0 = time.process_time()
+    rng = np.random.default_rng(0)
+    mean = np.tile(np.asarray(tasks[k].base_offset_mm, float), (search.knots, 1))
+    std = np.full_like(mean, search.std_mm)
+    best, best_score = mean, cut(mean)
+    out = dict(combination_mm2=round(cut(None), 2), held_base_mm2=round(best_score, 2), rounds=[])
+    for _ in range(search.rounds):
+        paths = np.clip(mean + std * rng.standard_normal((search.samples, *mean.shape)),
+                        -tasks[k].offset_mm, tasks[k].offset_mm)
+        scores = [cut(p) for p in paths]
+        if min(scores) < best_score:
+            best, best_score = paths[int(np.argmin(scores))], min(scores)
+        elite = paths[np.argsort(scores)[:search.elite]]
+        mean, std = elite.mean(0), np.maximum(elite.std(0), search.min_std_mm)
+        out["rounds"].append(round(min(scores), 2))
+    trials = [SELECTION_TRIAL0 + t for t in range(args.trials)]
+    out.update(trials_combination_mm2=round(float(np.mean([cut(None, Config(), t) for t in trials])), 2),
+               trials_path_mm2=round(float(np.mean([cut(best, Config(), t) for t in trials])), 2),
+               cpu_s=round(time.process_time() - t0, 1))
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    cli(main)
