@@ -9,8 +9,8 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
 - actions: discrete, 1 mm gripper moves in the sheet plane (stay, +x, -x, +y, -y; without
   "stay" when `stay=False`), or continuous (dx, dy) in [-1, 1] x `move_mm`, or continuous
   target offsets from the grasp point (`offset_mm` around `base_offset_mm`, or around the
-  path `base_path_mm` where given, approached at `move_mm` per action); a move that would take the gripper beyond
-  `max_gripper_displacement_mm` from its grasp point is ignored.
+  path `base_path_mm` where given, approached at `move_mm` per action); a move that would
+  take the gripper beyond `max_gripper_displacement_mm` from its grasp point is ignored.
 - observation (cm, so entries are O(1)): `fiducials` (displacements of tracked vertices from
   rest, 3 each), `gripper` (displacement from the grasp point), `cut_error` (last cut's offset
   from its planned rest position), `lookahead` (the next trajectory points relative to the

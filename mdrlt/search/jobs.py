@@ -75,7 +75,6 @@ def run_candidate(job: CandidateJob) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     if job.train is not None:
         job = replace(job, task=searched_base(job, out))
-    if job.train is not None:
         from mdrlt.shared import SharedMdp  # (mdrlt.shared imports the searches' pieces)
         on = (SharedMdp().pool(((job.contour, job.task),)), None) if job.init_policy else \
             (job.contour, job.task)
