@@ -101,3 +101,18 @@ def test_a_path_search_records_the_paths_its_evaluation_follows(tmp_path, monkey
     nominal = multipoint.cut_with_run(c, out, variant, trials=1, seed=0, config=SMALL.nominal())
     assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(
         sel["best_symmetric_difference_mm2"], abs=1e-3)  # the evaluation follows the same paths
+
+
+def test_train_with_the_paths_profile_searches_a_path_from_its_base_offset(tmp_path,
+                                                                          monkeypatch):
+    from mdrlt.cli import main
+    monkeypatch.setitem(PROFILES, "paths", replace(PROFILES["paths"], base_grid=2,
+                                                   base_path=TINY))
+    out = tmp_path / "t"
+    assert main(["train", "H", "--pinch", "60", "50", "--profile", "paths", "--iterations",
+                 "1", "--batch", "40", "--out", str(out), "--json"]) == 0
+    base = json.loads((tmp_path / "t_base.json").read_text())
+    path = json.loads((tmp_path / "t_path.json").read_text())
+    assert path["start_mm"] == base["base_offset_mm"] and len(path["scores_mm2"]) == 4
+    task = json.loads((out / "config.json").read_text())["task"]
+    assert task["base_path_mm"] == path["base_path_mm"]

@@ -328,9 +328,8 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     base_search, base_path): with a grid, a finalist trained from scratch learns a residual
     pull around the best offset of the grid (`jobs.best_base_offset`, by `base_search`) or,
     with a `base_path` search and a whole-contour task (SDRLT), around the best path from it
-    (`jobs.best_base_path`), and its
-    task holds that base wherever the policy is kept. Returns the updated per-stroke
-    (job, result) lists and the number of policies trained."""
+    (`jobs.best_base_path`), and its task holds that base wherever the policy is kept.
+    Returns the updated per-stroke (job, result) lists and the number of policies trained."""
     base_grid, base_search, base_path = base
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
         [ranking_score(r["score_mm2"], r["unstable"]) for _, r in s], kind="stable")[:finalists]]
