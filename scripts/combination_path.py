@@ -22,6 +22,7 @@ from shapes import cli
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
+from mdrlt.errors import MdrltError
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch
 from mdrlt.search import multipoint
 from mdrlt.search.jobs import HoldBase, _episode, load_policies, run_policies
@@ -37,6 +38,8 @@ def main():
     args = ap.parse_args()
     contour, k, search = load_contour(args.contour), args.stroke, PathSearch()
     _, tasks, dirs = multipoint.load_run(contour, args.run, args.variant, Config().nominal())
+    if not 0 <= k < len(tasks):
+        raise MdrltError(f"stroke {k}: the search has strokes 0..{len(tasks) - 1}")
     policies = load_policies(dirs)
 
     def cut(knots, config=Config().nominal(), trial=0) -> float:

@@ -109,6 +109,9 @@ def main():
     cps = sorted((args.run / "checkpoints").glob("iter_*.zip"))
     paths = args.checkpoints or [p for p in (cps[:1] + cps[-1:] + [args.run / "policy.zip"])
                                  if p.is_file()]
+    if not paths or not (args.run / "config.json").is_file():
+        raise MdrltError(f"{args.run}: not a training run folder (config.json and "
+                         "checkpoints/ or policy.zip)")
     if args.replay:
         for p in paths:
             print(json.dumps(motion(p, args.run, args.contour)), flush=True)

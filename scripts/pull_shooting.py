@@ -27,6 +27,7 @@ from shapes import cli
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
+from mdrlt.errors import MdrltError
 from mdrlt.train import load_policy
 
 SELECTION_TRIAL = 10_000  # the searches' first selection trial (never an evaluation trial)
@@ -83,6 +84,8 @@ def main():
     args = ap.parse_args()
     contour = load_contour(args.contour)
     for run in args.runs:
+        if not (run / "config.json").is_file() or not (run / "policy.zip").is_file():
+            raise MdrltError(f"{run}: not a training run folder (config.json, policy.zip)")
         t0 = time.process_time()
         task = replace(task_of(run), base_offset_mm=(0.0, 0.0))
         nominal = PatternCuttingEnv(contour, **vars(task))
