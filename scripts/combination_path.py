@@ -25,7 +25,8 @@ from mdrlt.contours import load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch
 from mdrlt.search import multipoint
-from mdrlt.search.jobs import HoldBase, _episode, load_policies, run_policies
+from mdrlt.search.jobs import (HoldBase, _episode, cross_entropy_path, load_policies,
+                               run_policies)
 
 
 def main():
@@ -50,23 +51,16 @@ def main():
         return run_policies(ep, ts, ps).symmetric_difference_mm2
 
     t0 = time.process_time()
-    rng = np.random.default_rng(0)
-    mean = np.tile(np.asarray(tasks[k].base_offset_mm, float), (search.knots, 1))
-    std = np.full_like(mean, search.std_mm)
-    best, best_score = mean, cut(mean)
-    out = dict(combination_mm2=round(cut(None), 2), held_base_mm2=round(best_score, 2), rounds=[])
-    for _ in range(search.rounds):
-        paths = np.clip(mean + std * rng.standard_normal((search.samples, *mean.shape)),
-                        -tasks[k].offset_mm, tasks[k].offset_mm)
-        scores = [cut(p) for p in paths]
-        if min(scores) < best_score:
-            best, best_score = paths[int(np.argmin(scores))], min(scores)
-        elite = paths[np.argsort(scores)[:search.elite]]
-        mean, std = elite.mean(0), np.maximum(elite.std(0), search.min_std_mm)
-        out["rounds"].append(round(min(scores), 2))
+    start = np.tile(np.asarray(tasks[k].base_offset_mm, float), (search.knots, 1))
+    best, scores = cross_entropy_path(cut, start, search, tasks[k].offset_mm,
+                                      np.random.default_rng(0))
+    rounds = np.reshape(scores[1:], (search.rounds, search.samples)).min(1)
+    out = dict(combination_mm2=round(cut(None), 2), held_base_mm2=round(scores[0], 2),
+               rounds=[round(float(r), 2) for r in rounds])
     trials = [SELECTION_TRIAL0 + t for t in range(args.trials)]
-    out.update(trials_combination_mm2=round(float(np.mean([cut(None, Config(), t) for t in trials])), 2),
-               trials_path_mm2=round(float(np.mean([cut(best, Config(), t) for t in trials])), 2),
+    on_trials = lambda knots: round(float(np.mean([cut(knots, Config(), t)  # noqa: E731
+                                                   for t in trials])), 2)
+    out.update(trials_combination_mm2=on_trials(None), trials_path_mm2=on_trials(best),
                cpu_s=round(time.process_time() - t0, 1))
     print(json.dumps(out))
 

@@ -28,6 +28,8 @@ from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.errors import MdrltError
+from mdrlt.registry import PathSearch
+from mdrlt.search.jobs import cross_entropy_path
 from mdrlt.train import load_policy
 
 SELECTION_TRIAL = 10_000  # the searches' first selection trial (never an evaluation trial)
@@ -54,20 +56,13 @@ def path_actions(knots: np.ndarray, steps: int, offset_mm: float):
 
 
 def search(env, steps: int, offset_mm: float, args, rng) -> tuple[np.ndarray, float, int]:
-    """The best path of a cross-entropy search: its knots, nominal score and episodes cut."""
-    mean = np.zeros((args.knots, 2))
-    std = np.full((args.knots, 2), args.std_mm)
-    best, best_score, n = mean.copy(), cut(env, path_actions(mean, steps, offset_mm))[0], 1
-    for _ in range(args.rounds):
-        paths = np.clip(mean + std * rng.standard_normal((args.samples, args.knots, 2)),
-                        -offset_mm, offset_mm)
-        scores = np.array([cut(env, path_actions(p, steps, offset_mm))[0] for p in paths])
-        n += len(paths)
-        elite = paths[np.argsort(scores)[:args.elite]]
-        mean, std = elite.mean(0), np.maximum(elite.std(0), 0.5)
-        if scores.min() < best_score:
-            best, best_score = paths[int(np.argmin(scores))], float(scores.min())
-    return best, best_score, n
+    """The best path of a cross-entropy search from holding still (`cross_entropy_path`): its
+    knots, nominal score and episodes cut."""
+    settings = PathSearch(knots=args.knots, rounds=args.rounds, samples=args.samples,
+                          elite=args.elite, std_mm=args.std_mm)
+    best, scores = cross_entropy_path(lambda p: cut(env, path_actions(p, steps, offset_mm))[0],
+                                      np.zeros((args.knots, 2)), settings, offset_mm, rng)
+    return best, min(scores), len(scores)
 
 
 def main():

@@ -179,32 +179,40 @@ def searched_base(job: CandidateJob, out: Path) -> TensionTaskConfig:
     return task
 
 
+def cross_entropy_path(score, start: np.ndarray, search: PathSearch, limit_mm: float,
+                       rng: np.random.Generator) -> tuple[np.ndarray, list[float]]:
+    """The cross-entropy method over paths (knots x 2, mm, each within +-`limit_mm`) from
+    `start`: `search.rounds` rounds of `search.samples` paths drawn around the mean (first
+    `start`, std `search.std_mm`), each refitted to its best `search.elite`; the lowest
+    `score`d path cut (`start` where none is lower) and every score, `start`'s first."""
+    mean, std = start, np.full_like(start, search.std_mm)
+    best, scores = start, [score(start)]
+    for _ in range(search.rounds):
+        paths = np.clip(mean + std * rng.standard_normal((search.samples, *mean.shape)),
+                        -limit_mm, limit_mm)
+        got = [score(p) for p in paths]
+        if min(got) < min(scores):
+            best = paths[int(np.argmin(got))]
+        scores += got
+        elite = paths[np.argsort(got, kind="stable")[:search.elite]]
+        mean, std = elite.mean(0), np.maximum(elite.std(0), search.min_std_mm)
+    return best, scores
+
+
 def best_base_path(job: CandidateJob, search: PathSearch, config: Config) \
         -> tuple[tuple[tuple[float, float], ...], list[float]]:
     """The path of target offsets that, held by `HoldBase`, cuts the candidate's episode of
-    `config` (trial 0) best: a cross-entropy search (`PathSearch`) from the task's base offset
-    held throughout, seeded by the job's seed, index and segment; the best path cut (the
-    start where none cut better) and every score, the start's first."""
-    lim = job.task.offset_mm
-
+    `config` (trial 0) best: `cross_entropy_path` from the task's base offset held
+    throughout, seeded by the job's seed, index and segment; the best path cut (the start
+    where none cut better) and every score, the start's first."""
     def held(knots) -> float:
         task = replace(job.task, base_path_mm=tuple((float(x), float(y)) for x, y in knots))
         return ranking_score(*candidate_score(replace(job, task=task), HoldBase(), config, 0))
 
     rng = np.random.default_rng([job.seed, job.index, 0 if job.task.segment is None
                                  else job.task.segment + 1])
-    mean = np.tile(np.asarray(job.task.base_offset_mm, float), (search.knots, 1))
-    std = np.full_like(mean, search.std_mm)
-    best, scores = mean, [held(mean)]
-    for _ in range(search.rounds):
-        paths = np.clip(mean + std * rng.standard_normal((search.samples, *mean.shape)),
-                        -lim, lim)
-        got = [held(p) for p in paths]
-        if min(got) < min(scores):
-            best = paths[int(np.argmin(got))]
-        scores += got
-        elite = paths[np.argsort(got, kind="stable")[:search.elite]]
-        mean, std = elite.mean(0), np.maximum(elite.std(0), search.min_std_mm)
+    start = np.tile(np.asarray(job.task.base_offset_mm, float), (search.knots, 1))
+    best, scores = cross_entropy_path(held, start, search, job.task.offset_mm, rng)
     return tuple((float(x), float(y)) for x, y in np.round(best, 6)), scores
 
 
