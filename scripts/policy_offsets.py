@@ -9,8 +9,9 @@ target-offset run.
 
 With `--replay`, any run (discrete, increment or offset actions): cuts the nominal episode
 with each checkpoint's most likely actions and prints the gripper's displacement from its
-grasp point (mm): the largest, the median over the episode's steps and the last, in the
-sheet's plane, with the episode's score.
+grasp point (mm, in the sheet's plane): after every action that changed it (`moves`:
+[action, x, y], actions counted from 1), the largest, the median over the episode's actions
+and the last, with the episode's score.
 
 Usage: python scripts/policy_offsets.py RUN CONTOUR [CHECKPOINT ...] [--replay]
        (default checkpoints: iteration 0, the last iteration and policy.zip)
@@ -91,8 +92,11 @@ def motion(policy_path: Path, run: Path, contour: str) -> dict:
         obs, _, done, _, info = env.step(action)
         xy.append(env.episode.gripper_displacement_mm()[:2])
     moved = np.linalg.norm(xy, axis=1).tolist()
+    xy = np.round(xy, 3)
     return dict(checkpoint=policy_path.name, steps=len(moved),
-                last_xy_mm=np.round(xy[-1], 3).tolist(),
+                moves=[[i + 1, *xy[i].tolist()] for i in range(len(xy))
+                       if i == 0 or (xy[i] != xy[i - 1]).any()],
+                last_xy_mm=xy[-1].tolist(),
                 max_mm=round(max(moved), 3), median_mm=round(float(np.median(moved)), 3),
                 last_mm=round(moved[-1], 3), score_mm2=round(float(info["score_mm2"]), 3))
 

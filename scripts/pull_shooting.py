@@ -1,13 +1,12 @@
-"""Is there a better pull than the policies find? Open-loop pull paths searched by the
-cross-entropy method on a finalist's nominal episode, then cut on varied trials (mm²).
+"""Is there a better pull than the policies find? The `paths` profile's pull-path search
+(`jobs.best_base_path`) from holding still on a finalist's nominal episode, then cut on
+varied selection trials (mm²).
 
-A path holds the gripper at a target offset from its grasp point that moves linearly between
-`--knots` keyframes spread evenly over the episode's env steps (approached at the task's
-`move_mm` per action, as a target-offset policy's actions are). Each round draws `--samples`
-paths around the current mean and refits the mean and std to the best `--elite`; the first
-round's mean holds still. Prints, per run folder (a search's `candidates/K_II/train` of a
-target-offset profile), one JSON line: the nominal episode held still, with the run's policy
-and with the best path found, and the same three on `--trials` varied selection trials.
+For each run folder (a search's `candidates/K_II/train` of a target-offset profile), one JSON
+line: the nominal episode and the mean of `--trials` selection trials (numbered from
+`SELECTION_TRIAL0`, as the searches' are), each held still, with the run's policy and along
+the best path found (an action of 0 along `TensionTaskConfig.base_path_mm`, as a `paths`
+finalist's untrained start), and the path's knots.
 
 Usage: python scripts/pull_shooting.py CONTOUR RUN [RUN ...] [--rounds 3 --samples 20]
 """
@@ -26,43 +25,10 @@ from shapes import cli
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
-from mdrlt.envs.gym_env import PatternCuttingEnv
 from mdrlt.errors import MdrltError
-from mdrlt.registry import PathSearch
-from mdrlt.search.jobs import cross_entropy_path
+from mdrlt.registry import SELECTION_TRIAL0, PathSearch
+from mdrlt.search.jobs import CandidateJob, HoldBase, best_base_path, candidate_score
 from mdrlt.train import load_policy
-
-SELECTION_TRIAL = 10_000  # the searches' first selection trial (never an evaluation trial)
-
-
-def cut(env: PatternCuttingEnv, act, variation=None) -> tuple[float, int]:
-    """Score (mm²) and env steps of one episode; `act(obs, t)` gives the action."""
-    obs, _ = env.reset(seed=0, options={"variation": variation} if variation else None)
-    done, t, info = False, 0, {}
-    while not done:
-        obs, _, done, _, info = env.step(act(obs, t))
-        t += 1
-    return float(info["score_mm2"]), t
-
-
-def path_actions(knots: np.ndarray, steps: int, offset_mm: float):
-    """The open-loop action at env step t of a path through `knots` (k × 2, mm)."""
-    at = np.linspace(0.0, steps - 1, len(knots))
-
-    def act(_obs, t):
-        xy = [np.interp(t, at, knots[:, i]) for i in range(2)]
-        return np.clip(np.array(xy) / offset_mm, -1.0, 1.0)
-    return act
-
-
-def search(env, steps: int, offset_mm: float, args, rng) -> tuple[np.ndarray, float, int]:
-    """The best path of a cross-entropy search from holding still (`cross_entropy_path`): its
-    knots, nominal score and episodes cut."""
-    settings = PathSearch(knots=args.knots, rounds=args.rounds, samples=args.samples,
-                          elite=args.elite, std_mm=args.std_mm)
-    best, scores = cross_entropy_path(lambda p: cut(env, path_actions(p, steps, offset_mm))[0],
-                                      np.zeros((args.knots, 2)), settings, offset_mm, rng)
-    return best, min(scores), len(scores)
 
 
 def main():
@@ -78,34 +44,29 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     contour = load_contour(args.contour)
+    search = PathSearch(knots=args.knots, rounds=args.rounds, samples=args.samples,
+                        elite=args.elite, std_mm=args.std_mm)
     for run in args.runs:
         if not (run / "config.json").is_file() or not (run / "policy.zip").is_file():
             raise MdrltError(f"{run}: not a training run folder (config.json, policy.zip)")
         t0 = time.process_time()
-        task = replace(task_of(run), base_offset_mm=(0.0, 0.0))
-        nominal = PatternCuttingEnv(contour, **vars(task))
-        varied = PatternCuttingEnv(contour, **vars(replace(task, config=Config())))
-        still = np.zeros(2)
-        still_score, steps = cut(nominal, lambda o, t: still)
-        model = load_policy(run / "policy.zip")
-        trained_task = task_of(run)
-        policy_env = PatternCuttingEnv(contour, **vars(trained_task))
-        policy = lambda o, t: model.predict(o, deterministic=True)[0]  # noqa: E731
-        knots, best, n = search(nominal, steps, task.offset_mm, args,
-                                np.random.default_rng(args.seed))
-        trials = [(args.seed, SELECTION_TRIAL + i) for i in range(args.trials)]
-        policy_varied = PatternCuttingEnv(contour, **vars(replace(trained_task, config=Config())))
-        row = dict(run=str(run), steps=steps, episodes=n,
-                   nominal_still_mm2=round(still_score, 2),
-                   nominal_policy_mm2=round(cut(policy_env, policy)[0], 2),
-                   nominal_path_mm2=round(best, 2),
+        trained = CandidateJob(contour, task_of(run), None, str(run), args.seed, 0)
+        still = replace(trained, task=replace(trained.task, base_offset_mm=(0.0, 0.0)))
+        knots, scores = best_base_path(still, search, trained.task.config)
+        walk = replace(still, task=replace(still.task, base_path_mm=knots))
+        policy = load_policy(run / "policy.zip")
+        cuts = dict(still=(still, None), policy=(trained, policy), path=(walk, HoldBase()))
+
+        def score(name, trial):
+            job, pol = cuts[name]
+            return candidate_score(job, pol, Config() if trial else job.task.config, trial)[0]
+
+        trials = [SELECTION_TRIAL0 + t for t in range(args.trials)]
+        row = dict(run=str(run), episodes=len(scores),
+                   **{f"nominal_{k}_mm2": round(score(k, 0), 2) for k in cuts},
                    path_knots_mm=np.round(knots, 2).tolist(),
-                   trials_still_mm2=round(np.mean([cut(varied, lambda o, t: still, v)[0]
-                                                   for v in trials]), 2),
-                   trials_policy_mm2=round(np.mean([cut(policy_varied, policy, v)[0]
-                                                    for v in trials]), 2),
-                   trials_path_mm2=round(np.mean([cut(varied, path_actions(
-                       knots, steps, task.offset_mm), v)[0] for v in trials]), 2),
+                   **{f"trials_{k}_mm2": round(float(np.mean([score(k, t) for t in trials])), 2)
+                      for k in cuts},
                    cpu_s=round(time.process_time() - t0, 1))
         print(json.dumps(row), flush=True)
 
