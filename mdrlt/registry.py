@@ -31,19 +31,23 @@ SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists
 BASELINE_DRAW = ("profile.baseline_candidates",)
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`)
 PATH_SETTINGS = ("profile.search.base_path",)
-IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS,
-           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + PATH_SETTINGS
+#: ... and only the multi-point searches refine their combination with stroke paths
+STROKE_PATH_SETTINGS = ("profile.search.stroke_paths",)
+_SINGLE = PATH_SETTINGS + STROKE_PATH_SETTINGS
+IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
+           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
               for m in ("sfp", "stp")},
-           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW,
+           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + STROKE_PATH_SETTINGS,
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
-#: stroke, so they never regrasp nor keep a pinch point of another stroke (`reproduce
-#: --reuse` copies them and runs the evaluation phase and the trials)
+#: stroke, so they never regrasp nor keep a pinch point of another stroke, and the stroke
+#: paths come after them (`reproduce --reuse` copies them and runs the evaluation phase, its
+#: stroke paths and the trials)
 CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW
-                     + PATH_SETTINGS,
-                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS}
+                     + _SINGLE,
+                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE}
 #: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
 DEFAULT_CANDIDATES = 30
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
@@ -154,6 +158,11 @@ class SearchProfile:
     #: A multi-point search's finalists do not: a segment's score does not see what its pull
     #: does to the strokes after it, and paths chosen on it cut pts_7 worse (docs/learning.md)
     base_path: PathSearch | None = None
+    #: multi-point searches: a last phase refines the chosen combination stroke by stroke
+    #: with a pull path searched on the whole contour's cut (`PathSearch`), each kept only
+    #: where it cuts the nominal episode and the `selection_trials` better
+    #: (`search.stroke_paths`); None: no refinement
+    stroke_paths: PathSearch | None = None
     #: multi-point searches: every stroke after the first may also keep the previous stroke's
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
     #: more option of the evaluation phase beside the `max_combinations` bound
@@ -169,7 +178,7 @@ class SearchProfile:
     sdrlt_finalists: int = 0
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
-                                                 "base_path": None,
+                                                 "base_path": None, "stroke_paths": None,
                                                  "base_search": "grid", "keep_pinch": False,
                                                  "choose_pins": False, "sdrlt_finalists": 0}
 
@@ -295,6 +304,11 @@ SHARED_SEARCH = 2
 #: the path: the constant offsets of the grid miss pulls that change over the cut
 #: (docs/learning.md, "Pull paths"); the multi-point methods are "pull3"'s
 PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
+#: "paths" where a multi-point search's chosen combination is then refined stroke by stroke
+#: with pull paths searched on the whole contour (`search.stroke_paths`; 61 nominal episodes
+#: and 5 selection trials a stroke): a stroke's pull changes how the strokes after it cut
+#: (docs/learning.md, "Stroke paths")
+PROFILES["refined"] = replace(PROFILES["paths"], stroke_paths=PathSearch())
 DEFAULT_PROFILE = "pull3"
 
 
@@ -308,7 +322,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, paths=30, shared=30, trained=10, paper=30)
+                           pull3=30, paths=30, refined=30, shared=30, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
@@ -334,6 +348,8 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
         if not trained:
             policies = scored = base = 0
+        refine = 0 if method == "sdrlt" or not prof.stroke_paths else \
+            n * (prof.stroke_paths.episodes() + prof.selection_trials) + prof.selection_trials
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=scored + policies + combos + base + pin_test)
+                    episodes=scored + policies + combos + base + pin_test + refine)
     return cost

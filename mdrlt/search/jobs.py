@@ -293,11 +293,14 @@ class LearnedController:
     """An `Episode.run` controller with one (task, policy) per stroke: every
     `points_per_action` trajectory points of a stroke the stroke's policy observes and moves
     the gripper, exactly as in its environment; a stroke without a policy holds its pinch
-    point still. Actions are the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled
+    point still, or follows its pull path (`HoldBase`) where its task has one. Actions are
+    the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled
     (torch seeded by the episode's seed and trial)."""
 
     def __init__(self, tasks: list, policies: list, deterministic: bool = MOST_LIKELY_ACTION):
-        self.configs, self.policies, self.deterministic = tasks, policies, deterministic
+        self.configs, self.deterministic = tasks, deterministic
+        self.policies = [HoldBase() if p is None and t is not None and t.base_path_mm else p
+                         for t, p in zip(tasks, policies)]
         self._episode = None
 
     def _bind(self, episode: Episode):
@@ -346,8 +349,7 @@ def score_combination(job: ComboJob) -> dict:
     if (res := finished(out)) is not None:
         return res
     tasks = [replace(t, config=nominal(t.config)) for t in job.tasks]
-    ep = _episode(job.contour, tasks[0], job.seed, 0, [t.pinch_mm for t in tasks])
-    r = run_policies(ep, tasks, load_policies(job.policy_dirs))
+    r = cut_combination(job.contour, tasks, load_policies(job.policy_dirs), job.seed, 0)
     res = dict(pinch_points=[list(t.pinch_mm) for t in tasks],
                symmetric_difference_mm2=r.symmetric_difference_mm2, unstable=r.unstable)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -359,12 +361,20 @@ def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
                  seed: int) -> list[EpisodeResult]:
     """Cut `trials` varied episodes (trial t replays the baselines' trial t)."""
     policies = load_policies(policy_dirs)
-    out = []
-    for t in range(trials):
-        ep = _episode(contour, tasks[0], seed, t, [x.pinch_mm for x in tasks])
-        out.append(run_policies(ep, tasks, policies))
-    return out
+    return [cut_combination(contour, tasks, policies, seed, t) for t in range(trials)]
+
+
+def cut_combination(contour: Contour, tasks: list, policies: list, seed: int, trial: int,
+                    config: Config | None = None) -> EpisodeResult:
+    """Cut the whole contour's episode `trial` with one (task, policy) per stroke, the gripper
+    regrasping at each stroke's pinch point (on `config`'s sheet where given, else on the
+    tasks')."""
+    if config is not None:
+        tasks = [replace(t, config=config) for t in tasks]
+    ep = _episode(contour, tasks[0], seed, trial, [t.pinch_mm for t in tasks])
+    return run_policies(ep, tasks, policies)
 
 
 __all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",
-           "candidate_score", "load_policies", "run_candidate", "run_policies", "score_combination"]
+           "candidate_score", "cut_combination", "load_policies", "run_candidate",
+           "run_policies", "score_combination"]

@@ -42,6 +42,7 @@ from mdrlt.methods import MethodRun, choose_order, choose_pins
 from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
+from mdrlt.search.stroke_paths import Combination, refine
 from mdrlt.search.jobs import CandidateJob, ComboJob, cuts_with, evaluate_run, nominal, \
     run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
@@ -260,6 +261,9 @@ def run_search(contour: Contour, variant: str, out_dir,
         chosen = combo_jobs[i_best][0]
         best_score = combo_res[i_best]["symmetric_difference_mm2"]
         evaluated = len(combo_jobs)
+        if prof.stroke_paths:
+            chosen, best_score, refined = _refine(contour, chosen, best_score, prof, seed,
+                                                  config, out, quiet)
     selection = dict(
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
         fixed_pins=manifest["fixed_pins"],
@@ -275,9 +279,24 @@ def run_search(contour: Contour, variant: str, out_dir,
         combinations_bounded=bounded,
         best_symmetric_difference_mm2=round(float(best_score), 3),
         **(dict(chosen_by=chosen_by) if whole else {}),
+        **(dict(stroke_paths=refined) if not whole and prof.stroke_paths else {}),
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
     write_json(out / "selection.json", selection)
     return selection
+
+
+def _refine(contour, chosen: list, score: float, prof: SearchProfile, seed: int,
+            config: Config, out: Path, quiet: bool) -> tuple[list, float, list]:
+    """The final phase's stroke paths (`stroke_paths.refine`): the chosen candidate jobs with
+    the paths kept (no policy where one is), the refined nominal score, each stroke's
+    record."""
+    combo = Combination([j.task for j in chosen], [j.policy for j in chosen])
+    combo, records = refine(contour, combo, score, prof.stroke_paths, seed, config,
+                            prof.selection_trials, out, quiet)
+    chosen = [j if j.task == t else replace(j, task=t, train=None, init_policy=None)
+              for j, t in zip(chosen, combo.tasks)]
+    kept = [r["nominal_mm2"] for r in records if r["kept"]]
+    return chosen, (kept[-1] if kept else score), records
 
 
 def _combination(per_stroke, pick) -> tuple[list, str]:

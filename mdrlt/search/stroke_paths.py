@@ -1,0 +1,123 @@
+"""A multi-point search's last phase where its profile has `stroke_paths`: the chosen
+combination refined stroke by stroke with open-loop pull paths searched on the whole contour.
+
+A stroke's own score, by which its candidates are ranked and trained, does not see what its
+pull does to the strokes after it, and paths chosen on it cut worse (docs/learning.md, "Pull
+paths"). Here each stroke in cutting order, the others cutting as chosen so far, searches a
+path (`jobs.cross_entropy_path` from its base offset held throughout, following it instead
+of its policy: `HoldBase`) on the whole contour's nominal cut, and keeps it only where it
+cuts both that episode and the mean of the selection trials better than the combination as
+it stands (trials `SELECTION_TRIAL0` on, never an evaluation trial).
+
+Each stroke's search is kept in `stroke_paths/K.json` of the search's folder, with what it
+started from; rerunning resumes.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from mdrlt.config import Config
+from mdrlt.contours import Contour
+from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.registry import SELECTION_TRIAL0, PathSearch, ranking_score
+from mdrlt.rundir import finished, write_json
+from mdrlt.search.jobs import cross_entropy_path, cut_combination, load_policies
+
+FOLDER = "stroke_paths"  #: in a search's folder: one file per stroke
+
+
+@dataclass
+class Combination:
+    """One task and policy (a directory or file; None: it holds its base) per stroke."""
+
+    tasks: list[TensionTaskConfig]
+    policy_dirs: list
+
+    def with_path(self, k: int, knots) -> Combination:
+        """Stroke `k` following the pull path `knots` (mm) with no policy."""
+        tasks, dirs = list(self.tasks), list(self.policy_dirs)
+        tasks[k] = replace(tasks[k], base_path_mm=tuple((float(x), float(y)) for x, y in knots))
+        dirs[k] = None
+        return Combination(tasks, dirs)
+
+    def record(self, root: Path) -> list[dict]:
+        """Per stroke: its pinch point, base and policy (relative to `root`), as JSON."""
+        return [dict(pinch_mm=list(t.pinch_mm), base_offset_mm=list(t.base_offset_mm),
+                     base_path_mm=[list(k) for k in t.base_path_mm],
+                     policy=None if d is None else os.path.relpath(d, root))
+                for t, d in zip(self.tasks, self.policy_dirs)]
+
+
+def search_stroke_path(contour: Contour, combo: Combination, k: int, search: PathSearch,
+                       seed: int, config: Config) -> tuple[np.ndarray, list[float]]:
+    """The pull path for stroke `k` of `combo` that cuts the whole contour's nominal episode
+    best (`cross_entropy_path` from the stroke's base offset, seeded by `seed` and `k`), and
+    every path's ranking score (mm²), the start's first."""
+    policies = load_policies(combo.policy_dirs)
+
+    def whole(knots) -> float:
+        tasks = combo.with_path(k, knots).tasks
+        r = cut_combination(contour, tasks, policies[:k] + [None] + policies[k + 1:], seed, 0,
+                            config.nominal())
+        return ranking_score(r.symmetric_difference_mm2, r.unstable)
+
+    start = np.tile(np.asarray(combo.tasks[k].base_offset_mm, float), (search.knots, 1))
+    return cross_entropy_path(whole, start, search, combo.tasks[k].offset_mm,
+                              np.random.default_rng([seed, k]))
+
+
+def refine(contour: Contour, combo: Combination, nominal_mm2: float, search: PathSearch,
+           seed: int, config: Config, trials: int, out_dir, quiet: bool = True
+           ) -> tuple[Combination, list[dict]]:
+    """Refine `combo` (whose nominal cut scores `nominal_mm2`) stroke by stroke (module
+    docstring), keeping each search in `out_dir`/stroke_paths; the refined combination and
+    each stroke's record: its path, its nominal and selection scores with it (mm²), the
+    combination's before, and whether it was kept."""
+    out = Path(out_dir)
+    (out / FOLDER).mkdir(parents=True, exist_ok=True)
+    settings = dict(search=asdict(search), selection_trials=trials)
+    now = None  # the combination's (nominal, selection) scores, cut where a search needs them
+
+    def on_trials(c: Combination) -> float:
+        pols = load_policies(c.policy_dirs)
+        return float(np.mean([ranking_score(*_score(cut_combination(
+            contour, c.tasks, pols, seed, SELECTION_TRIAL0 + t, config))) for t in range(trials)]))
+
+    records = []
+    for k in range(len(combo.tasks)):
+        path = out / FOLDER / f"{k}.json"
+        mine = dict(**settings, start=combo.record(out))
+        if (res := finished(path)) is None or any(res.get(a) != b for a, b in mine.items()):
+            if now is None:
+                now = (float(nominal_mm2), on_trials(combo) if trials else None)
+            knots, scores = search_stroke_path(contour, combo, k, search, seed, config)
+            tried = combo.with_path(k, knots)
+            res = dict(**mine, base_path_mm=[[float(x), float(y)] for x, y in knots],
+                       nominal_mm2=float(min(scores)), before_nominal_mm2=now[0],
+                       selection_mm2=on_trials(tried) if trials else None,
+                       before_selection_mm2=now[1], scores_mm2=[float(s) for s in scores])
+            res["kept"] = bool(res["nominal_mm2"] < now[0] and (
+                not trials or res["selection_mm2"] < now[1]))
+            write_json(path, res)
+        if res["kept"]:
+            combo = combo.with_path(k, res["base_path_mm"])
+            now = (res["nominal_mm2"], res["selection_mm2"])
+        else:
+            now = (res["before_nominal_mm2"], res["before_selection_mm2"])
+        records.append({a: res[a] for a in ("kept", "base_path_mm", "nominal_mm2",
+                                            "before_nominal_mm2", "selection_mm2",
+                                            "before_selection_mm2")})
+        if not quiet:
+            print(f"{contour.name}: stroke {k + 1}/{len(combo.tasks)} path "
+                  f"{res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
+                  f"{'kept' if res['kept'] else 'not kept'}", flush=True)
+    return combo, records
+
+
+def _score(result) -> tuple[float, bool]:
+    return result.symmetric_difference_mm2, result.unstable
