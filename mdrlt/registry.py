@@ -184,6 +184,9 @@ class SearchProfile:
 
     def __post_init__(self):
         check_base_search(self.base_search)
+        if (self.base_path or self.stroke_paths) and (self.discrete or self.offset_mm <= 0):
+            raise ValueError("pull paths need target-offset actions (discrete False, "
+                             "offset_mm > 0)")
 
     def base_offsets(self) -> tuple[tuple[float, float], ...]:
         """The grid a finalist's base offset is searched on (mm), holding still first; ()

@@ -1,7 +1,9 @@
 """Would a pull path searched on the whole contour help a multi-point search? For one stroke
 of a finished search's chosen combination, replace its policy with a pull path (an action of
-0 along it: `HoldBase`) found by the cross-entropy method on the whole contour's nominal cut,
+0 along it, no policy) found by the cross-entropy method on the whole contour's nominal cut,
 the other strokes cutting with their own policies; then cut the selection trials with both.
+The measurement that led to profile `refined`'s stroke paths (`mdrlt.search.stroke_paths`,
+whose cuts this uses), seeded here by 0 alone.
 
 Usage: python scripts/combination_path.py RUN CONTOUR STROKE [--variant mdrlt1]
 Prints one JSON object (mm²): the combination's nominal cut, the stroke holding its base
@@ -14,7 +16,6 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +26,8 @@ from mdrlt.contours import load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch
 from mdrlt.search import multipoint
-from mdrlt.search.jobs import (HoldBase, _episode, cross_entropy_path, load_policies,
-                               run_policies)
+from mdrlt.search.jobs import cross_entropy_path, load_policies
+from mdrlt.search.stroke_paths import Combination, cut_along
 
 
 def main():
@@ -41,14 +42,11 @@ def main():
     _, tasks, dirs = multipoint.load_run(contour, args.run, args.variant, Config().nominal())
     if not 0 <= k < len(tasks):
         raise MdrltError(f"stroke {k}: the search has strokes 0..{len(tasks) - 1}")
-    policies = load_policies(dirs)
+    combo, policies = Combination(tasks, dirs), load_policies(dirs)
 
     def cut(knots, config=Config().nominal(), trial=0) -> float:
-        ts, ps = [replace(t, config=config) for t in tasks], list(policies)
-        if knots is not None:
-            ts[k], ps[k] = replace(ts[k], base_path_mm=tuple(map(tuple, knots))), HoldBase()
-        ep = _episode(contour, ts[0], 0, trial, [t.pinch_mm for t in ts])
-        return run_policies(ep, ts, ps).symmetric_difference_mm2
+        return cut_along(contour, combo, policies, k, knots, 0, trial,
+                         config).symmetric_difference_mm2
 
     t0 = time.process_time()
     start = np.tile(np.asarray(tasks[k].base_offset_mm, float), (search.knots, 1))

@@ -12,6 +12,8 @@ object per folder and one for all of them together.
   `nominal_scores.json` to its `result.json`), by the files' times, which is right for runs of
   one worker (finalists one after another); a gap over 1,000 s (the run was stopped there)
   or below 0 (finalists ran side by side) is left out, counted in `finalists_skipped`;
+- `stroke_paths_s`: a multi-point search's stroke paths (`refined`: from its last combination
+  file to its last `stroke_paths/K.json`), left out where over 1,000 s;
 - `other_s`: the rest (baselines, candidates ranked holding still, combinations, trials;
   a method resumed part-way makes it too small: its training counts in full);
 - `base_search_descent_s`: `base_search_s` scaled, finalist by finalist, by the share of its
@@ -74,8 +76,18 @@ def finalists(search: Path) -> list[dict]:
     return out
 
 
+def stroke_paths(search: Path) -> float | None:
+    """Seconds of a multi-point search's stroke paths, from its last combination file to its
+    last `stroke_paths/K.json` (None: none, or a gap over `GAP_S`)."""
+    combos = [p.stat().st_mtime for p in search.glob("combinations/*.json")]
+    strokes = [p.stat().st_mtime for p in search.glob("stroke_paths/*.json")]
+    if not (combos and strokes) or not 0 <= max(strokes) - max(combos) <= GAP_S:
+        return None
+    return max(strokes) - max(combos)
+
+
 def breakdown(folders: list[Path]) -> dict:
-    wall = cpu = training = base = path = descent = selection = no_pins = 0.0
+    wall = cpu = training = base = path = descent = selection = no_pins = strokes = 0.0
     skipped, by_method = 0, Counter()
     for f in folders:
         for name, res in finished_methods(f).items():
@@ -87,6 +99,7 @@ def breakdown(folders: list[Path]) -> dict:
                                     (man is not None and not man["fixed_pins"])):
                 no_pins += res["mdrlt2"].get("wall_s", 0.0)
             for m in LEARNED:
+                strokes += stroke_paths(search_path(f, name, m)) or 0.0
                 for ph in finalists(search_path(f, name, m)):
                     training += ph["training"]
                     if not all(0 <= ph[k] <= GAP_S for k in ("base", "path", "selection")):
@@ -100,7 +113,9 @@ def breakdown(folders: list[Path]) -> dict:
     return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu),
                 cpu_s_by_method={m: r(v) for m, v in by_method.items()}, training_s=r(training),
                 base_search_s=r(base), path_search_s=r(path), selection_s=r(selection),
-                other_s=r(wall - training - base - path - selection), finalists_skipped=skipped,
+                stroke_paths_s=r(strokes),
+                other_s=r(wall - training - base - path - selection - strokes),
+                finalists_skipped=skipped,
                 base_search_descent_s=r(descent), mdrlt2_without_pins_s=r(no_pins))
 
 

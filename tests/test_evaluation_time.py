@@ -51,3 +51,14 @@ def test_a_paths_finalist_counts_its_path_search_between_its_offset_search_and_t
     phase, = et.finalists(tmp_path / "search_sdrlt")
     assert (phase["base"], phase["path"], phase["training"], phase["selection"]) == \
         (20.0, 45.0, 40.0, 6.0)
+
+
+def test_a_refined_search_counts_its_stroke_paths_from_its_last_combination(tmp_path):
+    s = tmp_path / "search_mdrlt1"
+    _file(s / "combinations" / "00-00.json", "{}", 1000.0)
+    _file(s / "combinations" / "01-00.json", "{}", 1010.0)
+    _file(s / "stroke_paths" / "0.json", "{}", 1050.0)
+    _file(s / "stroke_paths" / "1.json", "{}", 1090.0)
+    assert et.stroke_paths(s) == 80.0
+    _file(s / "stroke_paths" / "1.json", "{}", 5000.0)  # stopped and resumed
+    assert et.stroke_paths(s) is None and et.stroke_paths(tmp_path / "search_sdrlt") is None

@@ -11,14 +11,17 @@ Phases (MDRLT-1 has no fixed pins; MDRLT-2 welds one per joint area):
    gripper moves to the next pinch point between segments), bounded by
    `candidates.bound_combinations` when the product is larger than `max_combinations`; with
    the profile's `keep_pinch`, a later stroke may also keep the previous one's pinch point;
-4. final: the best combination, with the fixed pins.
+4. final: the best combination, with the fixed pins; with the profile's `stroke_paths`,
+   refined stroke by stroke with pull paths searched on the whole contour
+   (`stroke_paths.refine`, each kept only where it cuts the selection trials better).
 SDRLT: one "segment" (the whole contour), candidates anywhere on the sheet away from it.
 
 Run directory: `manifest.json`, `candidates/S_NN/` (a training run and `result.json` each;
 a finalist's base offset search, where its profile has one, in `train_base.json`; in a
 shared search, the candidate held still in `still/`, a finalist trained from there in
 `still/train/`, one fine-tuned from the shared policy in `finetune/`),
-`combinations/*.json`, `selection.json`. Rerunning the same command resumes.
+`combinations/*.json`, `stroke_paths/K.json` (where refined), `selection.json`. Rerunning the
+same command resumes.
 """
 
 from __future__ import annotations

@@ -24,6 +24,7 @@ import numpy as np
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
+from mdrlt.episode import EpisodeResult
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch, ranking_score
 from mdrlt.rundir import finished, write_json
 from mdrlt.search.jobs import cross_entropy_path, cut_combination, load_policies
@@ -53,6 +54,15 @@ class Combination:
                 for t, d in zip(self.tasks, self.policy_dirs)]
 
 
+def cut_along(contour: Contour, combo: Combination, policies: list, k: int, knots, seed: int,
+              trial: int, config: Config) -> EpisodeResult:
+    """Cut the whole contour's episode `trial` of `config` with `combo` (its loaded
+    `policies`), stroke `k` following the pull path `knots` with no policy (None: as it is)."""
+    if knots is not None:
+        combo, policies = combo.with_path(k, knots), policies[:k] + [None] + policies[k + 1:]
+    return cut_combination(contour, combo.tasks, policies, seed, trial, config)
+
+
 def search_stroke_path(contour: Contour, combo: Combination, k: int, search: PathSearch,
                        seed: int, config: Config) -> tuple[np.ndarray, list[float]]:
     """The pull path for stroke `k` of `combo` that cuts the whole contour's nominal episode
@@ -61,9 +71,7 @@ def search_stroke_path(contour: Contour, combo: Combination, k: int, search: Pat
     policies = load_policies(combo.policy_dirs)
 
     def whole(knots) -> float:
-        tasks = combo.with_path(k, knots).tasks
-        r = cut_combination(contour, tasks, policies[:k] + [None] + policies[k + 1:], seed, 0,
-                            config.nominal())
+        r = cut_along(contour, combo, policies, k, knots, seed, 0, config.nominal())
         return ranking_score(r.symmetric_difference_mm2, r.unstable)
 
     start = np.tile(np.asarray(combo.tasks[k].base_offset_mm, float), (search.knots, 1))
