@@ -284,7 +284,7 @@ PROFILES["pins"] = replace(PROFILES["residual"], choose_pins=True)
 #: `paper`), where "pins" draws 10 and a multi-point search 20 per segment (two segments) or
 #: 10 (more): MDRLT-1's lead over SDRLT with "pins" was its larger draw (docs/learning.md)
 PROFILES["pins30"] = replace(PROFILES["pins"], sdrlt_candidates=30)
-#: the default since 2026-12-23: "pins30", where SDRLT trains a pull for its 3 best
+#: the default from 2026-12-23 to 2026-12-24: "pins30", where SDRLT trains a pull for its 3 best
 #: candidates held still, not 1 (MDRLT: 1 per stroke), and keeps the one that cuts its 5
 #: selection trials best: the best of 30 held still is often a point where no pull helps
 #: (its offset search kept holding still on 10 of 14 anchors); on the 14 anchors SDRLT then
@@ -307,12 +307,13 @@ SHARED_SEARCH = 2
 #: the path: the constant offsets of the grid miss pulls that change over the cut
 #: (docs/learning.md, "Pull paths"); the multi-point methods are "pull3"'s
 PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
-#: "paths" where a multi-point search's chosen combination is then refined stroke by stroke
-#: with pull paths searched on the whole contour (`search.stroke_paths`; 61 nominal episodes
-#: and 5 selection trials a stroke): a stroke's pull changes how the strokes after it cut
-#: (docs/learning.md, "Stroke paths")
+#: the default since 2026-12-24: "paths" where a multi-point search's chosen combination is
+#: then refined stroke by stroke with pull paths searched on the whole contour
+#: (`search.stroke_paths`; 61 nominal episodes and 5 selection trials a stroke): a stroke's
+#: pull changes how the strokes after it cut; on the 14 anchors and the testbed every learned
+#: method cuts better than with "pull3" or "paths" (docs/learning.md, "Stroke paths")
 PROFILES["refined"] = replace(PROFILES["paths"], stroke_paths=PathSearch())
-DEFAULT_PROFILE = "pull3"
+DEFAULT_PROFILE = "refined"
 
 
 def search_profile(profile: str | SearchProfile) -> SearchProfile:

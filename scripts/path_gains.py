@@ -1,10 +1,14 @@
 """Where a `paths` search's gain comes from: per trained finalist, its nominal episode held
 still, at its base offset, along its searched pull path, and with its trained residual
-policy (mm²), and whether the gate kept the policy.
+policy (mm²), and whether the gate kept the policy; and, for a `refined` multi-point search,
+what its stroke paths did to the chosen combination.
 
 Reads the finalists of every search of `mdrlt reproduce` folders (`candidates/S_NN/train` with
 its `train_base.json` and `train_path.json`); prints markdown: one row per (contour, method),
-then the medians over all finalists of each score as a fraction of holding still.
+then the medians over all finalists of each score as a fraction of holding still. Then one
+row per refined search (`selection.json`'s `stroke_paths`): the strokes kept, the nominal
+score and the selection trials' mean before the first stroke and after the last, and the
+median ratio after / before over the searches.
 
 Usage: python scripts/path_gains.py runs/anchors_paths [runs/testbed_paths ...]
 """
@@ -40,11 +44,25 @@ def finalists(search: Path) -> list[dict]:
     return out
 
 
+def stroke_paths(search: Path) -> dict | None:
+    """A refined search's stroke paths: strokes kept, and the combination's nominal and
+    selection-trial scores (mm²) before the first stroke and after the last (None: none)."""
+    recs = (finished(search / "selection.json") or {}).get("stroke_paths")
+    if not recs:
+        return None
+    kept = [r for r in recs if r["kept"]]
+    last = kept[-1] if kept else dict(nominal_mm2=recs[0]["before_nominal_mm2"],
+                                      selection_mm2=recs[0]["before_selection_mm2"])
+    return dict(strokes=len(recs), kept=len(kept), nominal=recs[0]["before_nominal_mm2"],
+                refined=last["nominal_mm2"], selection=recs[0]["before_selection_mm2"],
+                refined_selection=last["selection_mm2"])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", type=Path)
     args = ap.parse_args()
-    rows, every = [], []
+    rows, every, refined = [], [], []
     for folder in args.folders:
         for name, res in sorted(finished_methods(folder).items()):
             for m in LEARNED:
@@ -54,10 +72,32 @@ def main():
                 every += fins
                 rows += [f"| {name} | {LABELS[m]} | " + "; ".join(
                     f"{f['still']:.1f} / {f['offset']:.1f} / {f['path']:.1f} / {f['trained']:.1f}"
-                    f"{'' if f['kept'] else ' (refused)'}" for f in fins) + " |"]
-    if not every:
+                    f"{'' if f['kept'] else ' (refused)'}" for f in fins) + " |"] if fins else []
+                if (r := stroke_paths(search_path(folder, name, m))) is not None:
+                    refined.append((name, m, r))
+    if not (every or refined):
         raise MdrltError("no finished search with pull paths in " +
                          ", ".join(map(str, args.folders)))
+    if every:
+        _finalist_lines(rows, every)
+    if refined:
+        _stroke_lines(refined)
+
+
+def _stroke_lines(refined: list):
+    print("\n| contour | method | strokes kept | nominal: chosen → refined | selection trials: "
+          "chosen → refined (mm²) |\n| --- | --- | --- | --- | --- |")
+    for name, m, r in refined:
+        print(f"| {name} | {LABELS[m]} | {r['kept']} of {r['strokes']} | {r['nominal']:.1f} → "
+              f"{r['refined']:.1f} | {r['selection']:.1f} → {r['refined_selection']:.1f} |")
+    ratio = lambda a, b: float(np.median([r[a] / r[b] for *_, r in refined]))  # noqa: E731
+    print(f"\n{len(refined)} refined searches; {sum(r['kept'] for *_, r in refined)} of "
+          f"{sum(r['strokes'] for *_, r in refined)} strokes kept a path; medians of refined / "
+          f"chosen: nominal {ratio('refined', 'nominal'):.3f}, selection trials "
+          f"{ratio('refined_selection', 'selection'):.3f}.")
+
+
+def _finalist_lines(rows: list, every: list):
     print("| contour | method | finalists: still / best offset / path / trained (mm², nominal) |")
     print("| --- | --- | --- |")
     print("\n".join(rows))

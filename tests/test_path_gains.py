@@ -1,5 +1,6 @@
 """scripts/path_gains.py reads a `paths` finalist's four nominal scores: held still, at its
-base offset (the path search's start), along its path and with its trained residual policy."""
+base offset (the path search's start), along its path and with its trained residual policy;
+and a `refined` search's stroke paths."""
 
 import json
 import sys
@@ -25,3 +26,19 @@ def test_a_finalist_reads_still_offset_path_and_trained_and_the_gate(tmp_path):
     a, b = path_gains.finalists(tmp_path)
     assert a == dict(still=100.0, offset=90.0, path=75.0, trained=60.0, kept=True)
     assert b["trained"] == 95.0 and not b["kept"]  # worse than still on the selection trials
+
+
+def test_a_refined_search_reads_its_strokes_from_before_the_first_to_after_the_last_kept(
+        tmp_path):
+    rec = lambda kept, before, after: dict(kept=kept, before_nominal_mm2=before,  # noqa: E731
+                                           nominal_mm2=after, before_selection_mm2=before + 1,
+                                           selection_mm2=after + 1)
+    _json(tmp_path / "selection.json", dict(stroke_paths=[
+        rec(True, 100.0, 90.0), rec(True, 90.0, 80.0), rec(False, 80.0, 85.0)]))
+    assert path_gains.stroke_paths(tmp_path) == dict(strokes=3, kept=2, nominal=100.0,
+                                                     refined=80.0, selection=101.0,
+                                                     refined_selection=81.0)
+    _json(tmp_path / "selection.json", dict(stroke_paths=[rec(False, 50.0, 60.0)]))
+    assert path_gains.stroke_paths(tmp_path)["refined"] == 50.0  # none kept: as chosen
+    _json(tmp_path / "selection.json", dict(policies=[None]))
+    assert path_gains.stroke_paths(tmp_path) is None
