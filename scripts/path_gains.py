@@ -53,7 +53,8 @@ def stroke_paths(search: Path) -> dict | None:
     kept = [r for r in recs if r["kept"]]
     last = kept[-1] if kept else dict(nominal_mm2=recs[0]["before_nominal_mm2"],
                                       selection_mm2=recs[0]["before_selection_mm2"])
-    return dict(strokes=len(recs), kept=len(kept), nominal=recs[0]["before_nominal_mm2"],
+    return dict(strokes=len(recs), kept=len(kept), first_kept=recs[0]["kept"],
+                nominal=recs[0]["before_nominal_mm2"],
                 refined=last["nominal_mm2"], selection=recs[0]["before_selection_mm2"],
                 refined_selection=last["selection_mm2"])
 
@@ -92,7 +93,8 @@ def _stroke_lines(refined: list):
               f"{r['refined']:.1f} | {r['selection']:.1f} → {r['refined_selection']:.1f} |")
     ratio = lambda a, b: float(np.median([r[a] / r[b] for *_, r in refined]))  # noqa: E731
     print(f"\n{len(refined)} refined searches; {sum(r['kept'] for *_, r in refined)} of "
-          f"{sum(r['strokes'] for *_, r in refined)} strokes kept a path; medians of refined / "
+          f"{sum(r['strokes'] for *_, r in refined)} strokes kept a path (the first stroke: "
+          f"{sum(r['first_kept'] for *_, r in refined)} of {len(refined)}); medians of refined / "
           f"chosen: nominal {ratio('refined', 'nominal'):.3f}, selection trials "
           f"{ratio('refined_selection', 'selection'):.3f}.")
 

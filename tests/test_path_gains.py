@@ -35,7 +35,8 @@ def test_a_refined_search_reads_its_strokes_from_before_the_first_to_after_the_l
                                            selection_mm2=after + 1)
     _json(tmp_path / "selection.json", dict(stroke_paths=[
         rec(True, 100.0, 90.0), rec(True, 90.0, 80.0), rec(False, 80.0, 85.0)]))
-    assert path_gains.stroke_paths(tmp_path) == dict(strokes=3, kept=2, nominal=100.0,
+    assert path_gains.stroke_paths(tmp_path) == dict(strokes=3, kept=2, first_kept=True,
+                                                     nominal=100.0,
                                                      refined=80.0, selection=101.0,
                                                      refined_selection=81.0)
     _json(tmp_path / "selection.json", dict(stroke_paths=[rec(False, 50.0, 60.0)]))
