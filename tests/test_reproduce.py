@@ -379,8 +379,9 @@ def test_all_but_sdrlt_are_reused_from_a_run_without_pull_paths(tmp_path, monkey
     """Only SDRLT's finalists search a pull path: a profile that adds them takes the other
     methods from a run without (`registry.PATH_SETTINGS`); SDRLT's search runs again."""
     from mdrlt.registry import PathSearch
-    monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_path", replace(TINY, base_path=PathSearch()))
+    targets = replace(TINY, discrete=False, offset_mm=8.0)  # a path needs target offsets
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", targets)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_path", replace(targets, base_path=PathSearch()))
     for name in ("tiny", "tiny_path"):
         monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
