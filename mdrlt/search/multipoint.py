@@ -265,7 +265,8 @@ def run_search(contour: Contour, variant: str, out_dir,
         best_score = combo_res[i_best]["symmetric_difference_mm2"]
         evaluated = len(combo_jobs)
         if prof.stroke_paths:
-            chosen, best_score, refined = _refine(contour, chosen, best_score, prof, seed,
+            chosen, best_score, refined = _refine(contour, chosen, best_score,
+                                                  combo_res[i_best]["unstable"], prof, seed,
                                                   config, out, quiet)
     selection = dict(
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
@@ -288,14 +289,15 @@ def run_search(contour: Contour, variant: str, out_dir,
     return selection
 
 
-def _refine(contour, chosen: list, score: float, prof: SearchProfile, seed: int,
-            config: Config, out: Path, quiet: bool) -> tuple[list, float, list]:
-    """The final phase's stroke paths (`stroke_paths.refine`): the chosen candidate jobs with
-    the paths kept (no policy where one is), the refined nominal score, each stroke's
-    record."""
+def _refine(contour, chosen: list, score: float, unstable: bool, prof: SearchProfile,
+            seed: int, config: Config, out: Path, quiet: bool) -> tuple[list, float, list]:
+    """The final phase's stroke paths (`stroke_paths.refine`) for the chosen candidate jobs,
+    whose nominal cut scored `score` (mm²; an unstable one ranks behind every stable path):
+    the jobs with the paths kept (no policy where one is), the refined nominal score, each
+    stroke's record."""
     combo = Combination([j.task for j in chosen], [j.policy for j in chosen])
-    combo, records = refine(contour, combo, score, prof.stroke_paths, seed, config,
-                            prof.selection_trials, out, quiet)
+    combo, records = refine(contour, combo, ranking_score(score, unstable), prof.stroke_paths,
+                            seed, config, prof.selection_trials, out, quiet)
     chosen = [j if j.task == t else replace(j, task=t, train=None, init_policy=None)
               for j, t in zip(chosen, combo.tasks)]
     kept = [r["nominal_mm2"] for r in records if r["kept"]]
