@@ -53,6 +53,19 @@ def test_the_path_search_starts_from_the_base_offset_and_keeps_the_best_it_cut(t
     assert len(set(scores)) > 1  # the paths change the cut
 
 
+def test_a_finalist_with_a_path_is_gated_against_holding_still_not_its_path(tmp_path):
+    """The untrained start a trained finalist must beat is holding still, as before paths
+    (a stroke with no policy in a combination follows its path: `LearnedController`)."""
+    path = ((0.0, 0.0), (0.0, -6.0))
+    job = CandidateJob(LINE, replace(TARGETS, base_path_mm=path), None, str(tmp_path), 0, 0)
+    still = candidate_score(replace(job, task=TARGETS), None, SMALL, 0)
+    assert candidate_score(job, None, SMALL, 0) == still
+    assert candidate_score(job, HoldBase(), SMALL, 0) != still  # the path cuts otherwise
+    from mdrlt.search.jobs import selection_scores
+    got = selection_scores(job, HoldBase(), None, SMALL, 1)
+    assert got["untrained_selection_mm2"] == still[0]
+
+
 def test_the_path_is_kept_beside_the_run_and_searched_again_only_for_other_settings(
         tmp_path, monkeypatch):
     out = tmp_path / "train"

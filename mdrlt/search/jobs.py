@@ -265,9 +265,11 @@ def cuts_with(trained: dict, untrained: dict) -> str:
 
 def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:
     """The candidate's score (mm²; its segment's, for a segment task, the strokes before it
-    held still) with `policy` (None: holding still) on one episode, and whether it went
-    unstable."""
+    held still) with `policy` (None: holding still, whatever base its task has) on one
+    episode, and whether it went unstable."""
     task = replace(job.task, config=config)
+    if policy is None:  # (a stroke with no policy would follow its task's path)
+        task = replace(task, base_offset_mm=(0.0, 0.0), base_path_mm=())
     ep = _episode(job.contour, task, job.seed, trial)
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
