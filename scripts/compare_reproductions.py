@@ -20,6 +20,8 @@ same, and how long did each take? Prints one JSON object.
   old side's trial std (the acceptance rule of docs/physics-settings.md: a cheaper physics
   keeps every baseline's mean within the reference's spread), and `largest_shift_std`, the
   largest |Δmean| / std per method;
+- `lower` / `higher`: per method, how many pairs finished in both have a lower / higher mean
+  on the new side (the rest are equal);
 - `--markdown`: instead, the table of mean scores (mm²) old → new of the contours both sides
   finished.
 
@@ -101,6 +103,17 @@ def spread(old: dict, new: dict, both: list) -> tuple[dict, dict]:
     return beyond, {m: round(k, 3) if math.isfinite(k) else None for m, k in largest.items()}
 
 
+def moved(old: dict, new: dict, both: list) -> tuple[dict, dict]:
+    """({method: pairs whose new mean is lower}, {method: ... higher}), every method of `both`
+    counted (0 where none)."""
+    lower, higher = {}, {}
+    for c, m in both:
+        a, b = (side[c, m]["mean_symmetric_difference_mm2"] for side in (old, new))
+        lower[m] = lower.get(m, 0) + (b < a)
+        higher[m] = higher.get(m, 0) + (b > a)
+    return lower, higher
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--old", type=Path, nargs="+", required=True)
@@ -131,9 +144,10 @@ def main():
     method_s = {side: {f"{c}/{m}": t[c, m] for c, m in both if (c, m) in old_t and
                        (c, m) in new_t} for side, t in (("old", old_t), ("new", new_t))}
     beyond, largest = spread(old, new, both)
+    lower, higher = moved(old, new, both)
     print(json.dumps(dict(
         compared=len(both), identical=len(both) - len(different), different=different,
-        beyond_spread=beyond, largest_shift_std=largest,
+        beyond_spread=beyond, largest_shift_std=largest, lower=lower, higher=higher,
         only_old=len(set(old) - set(new)), only_new=len(set(new) - set(old)),
         span_s=dict(old=old_span, new=new_span), folder_wall_s=dict(old=old_w, new=new_w),
         folder_cpu_s=dict(old=old_c, new=new_c),

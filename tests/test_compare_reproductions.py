@@ -21,3 +21,11 @@ def test_a_mean_moved_by_more_than_the_old_std_is_beyond_the_spread():
     assert largest == {"ntb": 1.5, "sfp": None}  # unbounded, and JSON has no inf
     assert cr.shift_in_std(old["A", "ntb"], new["A", "ntb"]) == 0.9
     assert cr.shift_in_std(old["A", "sfp"], new["A", "sfp"]) == 0.0
+
+
+def test_each_method_counts_the_means_that_fell_and_rose():
+    old = {("A", "ntb"): result(100.0, 1.0), ("B", "ntb"): result(50.0, 1.0),
+           ("C", "ntb"): result(20.0, 1.0), ("A", "sfp"): result(40.0, 1.0)}
+    new = {("A", "ntb"): result(90.0, 1.0), ("B", "ntb"): result(50.0, 1.0),
+           ("C", "ntb"): result(21.0, 1.0), ("A", "sfp"): result(40.0, 1.0)}
+    assert cr.moved(old, new, sorted(old)) == ({"ntb": 1, "sfp": 0}, {"ntb": 1, "sfp": 0})
