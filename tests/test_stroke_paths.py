@@ -18,7 +18,9 @@ from mdrlt.rundir import record
 from mdrlt.search import multipoint, stroke_paths
 from mdrlt.search.jobs import HoldBase, cut_combination
 from tests.test_learning import SMALL, TARGETS
-from tests.test_pull_path import TINY
+
+#: a small search that keeps a path on H's second stroke (1 mm steps suit the small sheet)
+TINY = PathSearch(knots=2, rounds=1, samples=4, elite=2, std_mm=1.0)
 
 PROFILE = SearchProfile(m_two=2, m_more=2, sdrlt_candidates=2, iterations=1, batch=40,
                         max_combinations=4, discrete=False, offset_mm=8.0, log_std_init=-3.0,
@@ -59,6 +61,7 @@ def test_each_stroke_is_searched_and_kept_only_where_it_cuts_both_better(searche
         assert (sel["policies"][k] is None and sel["base_paths_mm"][k] == r["base_path_mm"]) \
             if r["kept"] else sel["base_paths_mm"][k] == []
     final = [r for r in recs if r["kept"]]
+    assert final  # (on this seed a path is kept: the evaluation below follows it)
     assert sel["best_symmetric_difference_mm2"] == pytest.approx(
         final[-1]["nominal_mm2"] if final else recs[0]["before_nominal_mm2"], abs=1e-3)
 
