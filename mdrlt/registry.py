@@ -29,8 +29,9 @@ PIN_SETTINGS = ("profile.search.choose_pins",)
 #: (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
-#: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`)
-PATH_SETTINGS = ("profile.search.base_path",)
+#: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
+#: from it (`SearchProfile.path_start`)
+PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
 #: ... and only the multi-point searches refine their combination with stroke paths
 STROKE_PATH_SETTINGS = ("profile.search.stroke_paths",)
 _SINGLE = PATH_SETTINGS + STROKE_PATH_SETTINGS
@@ -47,7 +48,10 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
 #: stroke paths and the trials)
 CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW
                      + _SINGLE,
-                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE}
+                     "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
+                     # SDRLT's trained finalists, to which a search adds their path start
+                     # (`search.jobs.with_path_start`)
+                     "sdrlt": IGNORES["sdrlt"] + ("profile.search.path_start",)}
 #: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
 DEFAULT_CANDIDATES = 30
 #: added to an unstable cut's score (mm²) when choosing orders, pinch points and combinations
@@ -158,6 +162,11 @@ class SearchProfile:
     #: A multi-point search's finalists do not: a segment's score does not see what its pull
     #: does to the strokes after it, and paths chosen on it cut pts_7 worse (docs/learning.md)
     base_path: PathSearch | None = None
+    #: with `base_path` and selection trials: an SDRLT finalist's untrained start is its path
+    #: (where its still-start policy begins), not holding still: its residual policy is kept
+    #: only where it cuts better than the path, and refused, it cuts along the path (no
+    #: policy) where that beats holding still on the selection trials (`jobs.cuts_with`)
+    path_start: bool = False
     #: multi-point searches: a last phase refines the chosen combination stroke by stroke
     #: with a pull path searched on the whole contour's cut (`PathSearch`), each kept only
     #: where it cuts the nominal episode and the `selection_trials` better
@@ -180,13 +189,16 @@ class SearchProfile:
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
                                                  "base_path": None, "stroke_paths": None,
                                                  "base_search": "grid", "keep_pinch": False,
-                                                 "choose_pins": False, "sdrlt_finalists": 0}
+                                                 "choose_pins": False, "sdrlt_finalists": 0,
+                                                 "path_start": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
         if (self.base_path or self.stroke_paths) and (self.discrete or self.offset_mm <= 0):
             raise ValueError("pull paths need target-offset actions (discrete False, "
                              "offset_mm > 0)")
+        if self.path_start and not (self.base_path and self.selection_trials):
+            raise ValueError("path_start needs a base_path search and selection trials")
 
     def base_offsets(self) -> tuple[tuple[float, float], ...]:
         """The grid a finalist's base offset is searched on (mm), holding still first; ()
@@ -313,6 +325,10 @@ PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
 #: pull changes how the strokes after it cut; on the 14 anchors and the testbed every learned
 #: method cuts better than with "pull3" or "paths" (docs/learning.md, "Stroke paths")
 PROFILES["refined"] = replace(PROFILES["paths"], stroke_paths=PathSearch())
+#: "refined" where an SDRLT finalist's untrained start is its path, not holding still
+#: (`path_start`): its residual policy must beat the path, and a refused one cuts along the
+#: path where that beats holding still (docs/learning.md, "The path start")
+PROFILES["pathstart"] = replace(PROFILES["refined"], path_start=True)
 DEFAULT_PROFILE = "refined"
 
 
@@ -326,7 +342,8 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, paths=30, refined=30, shared=30, trained=10, paper=30)
+                           pull3=30, paths=30, refined=30, pathstart=30, shared=30,
+                           trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,

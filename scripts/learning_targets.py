@@ -26,7 +26,8 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LEARNED, METHODS
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import cuts_with
+from mdrlt.search.jobs import cuts_with, gate_view
+from mdrlt.search.multipoint import path_start_of
 
 
 NEEDED = ("ntb", "sfp", "sdrlt")  #: the methods every target needs a contour to have
@@ -60,13 +61,14 @@ def gate(search_dir: Path) -> list[dict]:
     many of its selection trials it won (cut better than its untrained start on the same
     trial), whether it was fine-tuned from the shared policy (`finetune/`; else trained from a
     still start: `train/`, `still/train/` in a `shared` search) and, refused, held still
-    where its start was the shared policy (`held_still`)."""
+    where its start was the shared policy or its path (`held_still`)."""
     out = []
-    root = search_dir / "candidates"
+    root, path_start = search_dir / "candidates", path_start_of(search_dir)
     for d in sorted(d for g in ("*/train", "*/still/train", "*/finetune") for d in root.glob(g)):
         trained, start = finished(d / "result.json"), finished(d.parent / "result.json")
         if trained is None or start is None or "selection_trials_mm2" not in trained:
             continue  # not finished, or a run from before the selection trials were kept
+        trained = gate_view(trained, path_start)  # a path start: won against the path
         pairs = zip(trained["selection_trials_mm2"], trained["untrained_selection_trials_mm2"])
         cuts = cuts_with(trained, start)
         out.append(dict(candidate=d.relative_to(root).parts[0], kept=cuts == "trained",

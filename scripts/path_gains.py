@@ -1,6 +1,7 @@
 """Where a `paths` search's gain comes from: per trained finalist, its nominal episode held
 still, at its base offset, along its searched pull path, and with its trained residual
-policy (mm²), and whether the gate kept the policy; and, for a `refined` multi-point search,
+policy (mm²), and whether the gate kept the policy (refused, a finalist of a `pathstart`
+search may cut along its path); and, for a `refined` multi-point search,
 what its stroke paths did to the chosen combination.
 
 Reads the finalists of every search of `mdrlt reproduce` folders (`candidates/S_NN/train` with
@@ -25,22 +26,33 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LABELS, LEARNED
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import cuts_with
+from mdrlt.search.jobs import cuts_with, gate_view
+from mdrlt.search.multipoint import path_start_of
+
+
+#: a refused finalist's mark: what it cuts with instead (`jobs.cuts_with`)
+REFUSED = dict(still=" (refused)", path=" (refused: its path)")
 
 
 def finalists(search: Path) -> list[dict]:
     """Each finalist of a search that searched a pull path: its scores (mm²) and the gate."""
-    out = []
+    out, path_start = [], None
     for path in sorted(search.glob("candidates/*/train_path.json")):
         cand = path.parent
         held, trained, walk = (finished(cand / f) for f in
                                ("result.json", "train/result.json", "train_path.json"))
         if None in (held, trained, walk):
             continue
+        if path_start is None:
+            path_start = path_start_of(search)
+        seen = gate_view(trained, path_start)
+        cuts = cuts_with(seen, held)
+        if cuts == "start":  # a still start is holding still; a path start, the path
+            cuts = "path" if seen is not trained else "still"
         out.append(dict(still=held["score_mm2"],
                         offset=walk["scores_mm2"][0],  # the path search's start
                         path=min(walk["scores_mm2"]), trained=trained["score_mm2"],
-                        kept=cuts_with(trained, held) == "trained"))
+                        kept=cuts == "trained", cuts=cuts))
     return out
 
 
@@ -73,7 +85,8 @@ def main():
                 every += fins
                 rows += [f"| {name} | {LABELS[m]} | " + "; ".join(
                     f"{f['still']:.1f} / {f['offset']:.1f} / {f['path']:.1f} / {f['trained']:.1f}"
-                    f"{'' if f['kept'] else ' (refused)'}" for f in fins) + " |"] if fins else []
+                    f"{'' if f['kept'] else REFUSED[f['cuts']]}" for f in fins) + " |"] \
+                    if fins else []
                 if (r := stroke_paths(search_path(folder, name, m))) is not None:
                     refined.append((name, m, r))
     if not (every or refined):

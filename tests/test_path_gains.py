@@ -24,8 +24,24 @@ def test_a_finalist_reads_still_offset_path_and_trained_and_the_gate(tmp_path):
                                                 selection_mm2=sel, untrained_selection_mm2=98.0))
     _json(tmp_path / "candidates" / "0_02" / "result.json", dict(score_mm2=120.0))  # not a finalist
     a, b = path_gains.finalists(tmp_path)
-    assert a == dict(still=100.0, offset=90.0, path=75.0, trained=60.0, kept=True)
+    assert a == dict(still=100.0, offset=90.0, path=75.0, trained=60.0, kept=True,
+                     cuts="trained")
     assert b["trained"] == 95.0 and not b["kept"]  # worse than still on the selection trials
+    assert b["cuts"] == "still"  # its start: holding still, without a path start
+
+
+def test_a_path_start_search_reads_the_gate_against_the_path(tmp_path):
+    c = tmp_path / "candidates" / "0_00"
+    _json(tmp_path / "manifest.json", dict(profile=dict(path_start=True)))
+    _json(c / "result.json", dict(score_mm2=100.0, unstable=False))
+    _json(c / "train_path.json", dict(scores_mm2=[90.0, 80.0, 75.0, 85.0]))
+    _json(c / "train" / "result.json", dict(
+        score_mm2=70.0, unstable=False, selection_mm2=90.0, untrained_selection_mm2=98.0,
+        untrained_selection_trials_mm2=[98.0], path_score_mm2=75.0, path_unstable=False,
+        path_selection_mm2=85.0, path_selection_trials_mm2=[85.0]))
+    fin, = path_gains.finalists(tmp_path)
+    assert not fin["kept"] and fin["cuts"] == "path"  # better than still, not its path
+    assert path_gains.REFUSED[fin["cuts"]] == " (refused: its path)"
 
 
 def test_a_refined_search_reads_its_strokes_from_before_the_first_to_after_the_last_kept(

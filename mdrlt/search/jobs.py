@@ -48,6 +48,9 @@ class CandidateJob:
     base_search: str = "grid"
     #: with `train`: then a pull path to search from the base offset (`best_base_path`)
     base_path: PathSearch | None = None
+    #: with `base_path` and selection trials: the policy's untrained start is its path (held
+    #: by `HoldBase`, where a still-start policy begins), not holding still (`path_start`)
+    path_start: bool = False
 
     @property
     def policy(self) -> Path | None:
@@ -70,6 +73,9 @@ def run_candidate(job: CandidateJob) -> dict:
     out = Path(job.out_dir)
     done = out / "result.json"
     if (res := finished(done)) is not None and (job.policy is None or readable(job.policy)):
+        if needs_path_start(job, res):  # trained under the earlier rule: add its path's scores
+            res = with_path_start(replace(job, task=searched_base(job, out)), res)
+            write_json(done, res)
         return {**res, "resumed": True}
     summary = None
     out.mkdir(parents=True, exist_ok=True)
@@ -91,6 +97,8 @@ def run_candidate(job: CandidateJob) -> dict:
         start, = load_policies([job.init_policy])
         res.update(selection_scores(job, policy, start, job.selection_config,
                                     job.selection_trials))
+        if needs_path_start(job, res):
+            res = with_path_start(job, res)
     write_json(done, res)
     return {**res, "resumed": False}
 
@@ -244,11 +252,46 @@ def selection_scores(job: CandidateJob, policy, start, config: Config, trials: i
     return out
 
 
+def needs_path_start(job: CandidateJob, res: dict) -> bool:
+    """Whether a trained finalist's result still lacks its path start's scores."""
+    return bool(job.path_start and job.train is not None and job.selection_trials and
+                res.get("base_path_mm") and "path_score_mm2" not in res)
+
+
+def with_path_start(job: CandidateJob, res: dict) -> dict:
+    """A path finalist's result (`job.task` holding its path) with its path's scores, held by
+    `HoldBase` (where its still-start policy begins): nominal (`path_score_mm2`,
+    `path_unstable`) and on the selection trials (`path_selection_...`)."""
+    score, unstable = candidate_score(job, HoldBase(), nominal(job.task.config), 0)
+    scores = [candidate_score(job, HoldBase(), job.selection_config, SELECTION_TRIAL0 + t)[0]
+              for t in range(job.selection_trials)]
+    return {**res, "path_score_mm2": score, "path_unstable": unstable,
+            "path_selection_mm2": float(np.mean(scores)),
+            "path_selection_trials_mm2": [float(v) for v in scores]}
+
+
+def gate_view(trained: dict, path_start: bool) -> dict:
+    """A trained finalist's result as its gate (`beats_start`, `cuts_with`) sees it: with
+    `path_start` and its path scored, its untrained start is its path (`start_score_mm2`,
+    `untrained_...`) and holding still, scored as its start before, the third option
+    (`still_...`); else as it is."""
+    if not (path_start and "path_score_mm2" in trained):
+        return trained
+    return {**trained, "start_score_mm2": trained["path_score_mm2"],
+            "start_unstable": trained["path_unstable"],
+            "untrained_selection_mm2": trained["path_selection_mm2"],
+            "untrained_selection_trials_mm2": trained["path_selection_trials_mm2"],
+            "still_selection_mm2": trained["untrained_selection_mm2"],
+            "still_selection_trials_mm2": trained["untrained_selection_trials_mm2"]}
+
+
 def beats_start(trained: dict, untrained: dict) -> bool:
     """Whether a trained policy (`run_candidate`'s result) cuts better than its untrained
-    start: on the nominal episode and, where scored, on the mean of the selection trials."""
-    nominal = ranking_score(trained["score_mm2"], trained["unstable"]) < \
-        ranking_score(untrained["score_mm2"], untrained["unstable"])
+    start (`untrained`'s nominal score or, seen with a path start (`gate_view`), its path's):
+    on the nominal episode and, where scored, on the mean of the selection trials."""
+    start = (trained["start_score_mm2"], trained["start_unstable"]) \
+        if "start_score_mm2" in trained else (untrained["score_mm2"], untrained["unstable"])
+    nominal = ranking_score(trained["score_mm2"], trained["unstable"]) < ranking_score(*start)
     return nominal and trained.get("selection_mm2", -1.0) < \
         trained.get("untrained_selection_mm2", 0.0)
 

@@ -46,12 +46,13 @@ from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
 from mdrlt.search.stroke_paths import Combination, refine
-from mdrlt.search.jobs import CandidateJob, ComboJob, cuts_with, evaluate_run, nominal, \
-    run_candidate, score_combination
+from mdrlt.search.jobs import CandidateJob, ComboJob, cuts_with, evaluate_run, gate_view, \
+    nominal, run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
 from mdrlt.registry import DEFAULT_PROFILE, LEARNED, PROFILES, SHARED_SEARCH, SearchProfile, \
     ranking_score, search_profile
-from mdrlt.rundir import current, describe, differences, read_record, record, write_json
+from mdrlt.rundir import current, describe, differences, finished, read_record, record, \
+    write_json
 from mdrlt.shared import pretrained_policy
 from mdrlt.train import TrainConfig, policy_file, sha256
 
@@ -238,7 +239,7 @@ def run_search(contour: Contour, variant: str, out_dir,
             (prof.base_offsets(), prof.base_search, prof.base_path), config, executor, workers,
             ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
-            quiet)
+            quiet, prof.path_start)
 
     if whole:  # each candidate was already scored on the whole contour
         best_job, best, chosen_by = best_single(per_stroke[0])
@@ -341,7 +342,7 @@ def _str(path) -> str | None:
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
                      base: tuple, config: Config, executor, workers, ray_address, what: str,
-                     quiet: bool):
+                     quiet: bool, path_start: bool = False):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
@@ -352,7 +353,9 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     base_search, base_path): with a grid, a finalist trained from scratch learns a residual
     pull around the best offset of the grid (`jobs.best_base_offset`, by `base_search`) or,
     with a `base_path` search and a whole-contour task (SDRLT), around the best path from it
-    (`jobs.best_base_path`), and its task holds that base wherever the policy is kept.
+    (`jobs.best_base_path`), and its task holds that base wherever the policy is kept. With
+    `path_start`, such a path finalist's untrained start is its path: refused, it cuts along
+    the path with no policy where that beats holding still on the selection trials.
     Returns the updated per-stroke (job, result) lists and the number of policies trained."""
     base_grid, base_search, base_path = base
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
@@ -360,22 +363,26 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     jobs = [replace(job, train=train, selection_trials=selection_trials, selection_config=config,
                     base_grid=() if job.init_policy else base_grid, base_search=base_search,
                     base_path=None if job.init_policy or job.task.segment is not None
-                    else base_path,
+                    else base_path, path_start=path_start,
                     out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         start, before = out[k][i]
+        res = gate_view(res, path_start)
         kind = cuts_with(res, before)
         if kind == "trained":
-            if "base_offset_mm" in res:
-                job = replace(job, task=replace(job.task,
-                                                base_offset_mm=tuple(res["base_offset_mm"])))
-            if "base_path_mm" in res:
-                job = replace(job, task=replace(job.task, base_path_mm=tuple(
-                    tuple(k) for k in res["base_path_mm"])))
-            out[k][i] = (job, {**res, "untrained_score_mm2": before["score_mm2"]})
+            out[k][i] = (replace(job, task=based(job.task, res)),
+                         {**res, "untrained_score_mm2": before["score_mm2"]})
+        elif "start_score_mm2" in res:  # refused, a path start: along its path, no policy,
+            if kind == "start":  # or else held still
+                out[k][i] = (replace(start, task=based(start.task, res)), {
+                    **before, "score_mm2": res["start_score_mm2"],
+                    "unstable": res["start_unstable"],
+                    "selection_mm2": res["untrained_selection_mm2"]})
+            else:
+                out[k][i] = (start, {**before, "selection_mm2": res["still_selection_mm2"]})
         elif kind == "still":  # neither the fine-tune nor the shared policy beat holding still
             hold = held_still(start)
             out[k][i] = (hold, {**run_candidate(hold), "selection_mm2": res["still_selection_mm2"]})
@@ -384,12 +391,28 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     return out, len(jobs)
 
 
+def path_start_of(search_dir) -> bool:
+    """Whether a search's path finalists start from their paths (its manifest's profile,
+    `SearchProfile.path_start`): how its gate reads their results (`jobs.gate_view`)."""
+    manifest = finished(Path(search_dir) / "manifest.json") or {}
+    return bool(manifest.get("profile", {}).get("path_start", False))
+
+
+def based(task: TensionTaskConfig, res: dict) -> TensionTaskConfig:
+    """`task` holding the base offset and path a finalist's result searched (where it did)."""
+    if "base_offset_mm" in res:
+        task = replace(task, base_offset_mm=tuple(res["base_offset_mm"]))
+    if "base_path_mm" in res:
+        task = replace(task, base_path_mm=tuple(tuple(k) for k in res["base_path_mm"]))
+    return task
+
+
 def best_single(scored: list) -> tuple:
     """SDRLT's final phase: of its (job, result) candidates, the stable one that cuts best,
     and by what: where more than one finalist was scored on selection trials, the one with
-    the lowest selection mean (what it cuts with: its kept pull, or holding still; every
-    other candidate, held still, cut worse on the nominal sheet), else the one with the
-    lowest nominal score."""
+    the lowest selection mean (what it cuts with: its kept pull, its path, or holding still;
+    every other candidate, held still, cut worse on the nominal sheet), else the one with
+    the lowest nominal score."""
     ok = [jr for jr in scored if not jr[1]["unstable"]] or scored
     fins = [jr for jr in ok if "selection_mm2" in jr[1]]
     if len(fins) > 1:
