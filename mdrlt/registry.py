@@ -367,10 +367,13 @@ def method_cost(contour, method: str, trials: int, candidates: int,
                               else 0))
         joints = len(joint_points(contour, split_segments(contour)))  # one pin each
         pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
+        # a path start's nominal and selection episodes, also for finalists trained before
+        start = policies * (1 + prof.selection_trials) if prof.path_start and \
+            method == "sdrlt" else 0
         if not trained:
             policies = scored = base = 0
         refine = 0 if method == "sdrlt" or not prof.stroke_paths else \
             n * (prof.stroke_paths.episodes() + prof.selection_trials) + prof.selection_trials
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
-                    episodes=scored + policies + combos + base + pin_test + refine)
+                    episodes=scored + policies + combos + base + pin_test + refine + start)
     return cost

@@ -12,7 +12,7 @@ import pytest
 
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
-from mdrlt.registry import CANDIDATES_IGNORE, PROFILES, PathSearch, SearchProfile
+from mdrlt.registry import CANDIDATES_IGNORE, PROFILES, PathSearch, SearchProfile, method_cost
 from mdrlt.rundir import record
 from mdrlt.search import jobs, multipoint
 from mdrlt.search.jobs import CandidateJob, cuts_with, gate_view
@@ -86,6 +86,12 @@ def test_the_profile_needs_a_path_and_selection_trials_and_records_only_when_set
     with pytest.raises(ValueError, match="path_start"):
         replace(PROFILES["paths"], path_start=True, selection_trials=0)
     assert "profile.search.path_start" in CANDIDATES_IGNORE["sdrlt"]
+    c = load_contour("H")  # the path start: 3 finalists x (1 nominal + 5 selection trials)
+    for trained in (True, False):
+        assert method_cost(c, "sdrlt", 1, 0, "pathstart", trained)["episodes"] - \
+            method_cost(c, "sdrlt", 1, 0, "refined", trained)["episodes"] == 18
+    assert method_cost(c, "mdrlt1", 1, 0, "pathstart") == method_cost(c, "mdrlt1", 1, 0,
+                                                                      "refined")
 
 
 PROFILE = SearchProfile(m_two=2, m_more=2, sdrlt_candidates=2, iterations=1, batch=40,
