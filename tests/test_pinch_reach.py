@@ -1,5 +1,6 @@
 """scripts/pinch_reach.py measures SDRLT's pinch point against the multi-point searches' radius
-d: its distance to the nearest segment, whether MDRLT-1 drew it, and where SDRLT won."""
+d: its distance to the nearest segment, whether MDRLT-1 drew it (and from how many vertices),
+and where SDRLT won."""
 
 import json
 import subprocess
@@ -9,6 +10,8 @@ from pathlib import Path
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 sys.path.insert(0, str(SCRIPTS))
 import pinch_reach  # noqa: E402
+
+from mdrlt.config import Config  # noqa: E402
 
 #: two segments, (0, 30) -> (70, 50) and (70, 50) -> (40, 100), cut second first
 POINTS = [[0.0, 30.0], [70.0, 50.0], [40.0, 100.0]]
@@ -23,6 +26,7 @@ def write_run(root: Path, sdrlt_pinch, scores):
     d = root / "contours" / "v"
     _json(d / "search_mdrlt1" / "manifest.json", dict(
         contour="v", contour_points=POINTS, closed=False, order=[1, 0],
+        config=Config().to_dict(),
         profile=dict(d_frac=0.2), drawn=[[[60.0, 60.0]], [[10.0, 40.0], [35.0, 35.0]]]))
     _json(d / "search_mdrlt1" / "selection.json",
           dict(pinch_points=[[60.0, 60.0], [35.0, 35.0]]))
@@ -39,6 +43,7 @@ def test_a_point_beyond_d_of_every_segment_is_out_of_reach(tmp_path):
     assert row["d_mm"] == 20.0 and row["segments"] == 2
     assert row["sdrlt_to_segment_mm"] > 20.0 and not row["sdrlt_in_reach"]
     assert not row["sdrlt_drawn"]
+    assert len(row["pool"]) == 2 and all(50 < n < 625 for n in row["pool"])  # within d
     # each MDRLT-1 stroke's point against its own segment (order [1, 0])
     assert row["mdrlt1_to_segment_mm"][0] < 10.0 and row["mdrlt1_to_segment_mm"][1] < 10.0
     s = pinch_reach.summary([row])
