@@ -7,12 +7,12 @@ episode costs what its own stroke costs.
 
 A snapshot holds what an episode is between two strokes: the MuJoCo integration state, the
 vertex positions the next cut reads before stepping, the warning counters, the cut sheet
-(`SheetCut`), where the gripper is held and the episode's record of what it cut. Restoring it
-into an episode freshly reset with the same set-up continues exactly as the episode it was
-taken from, bit for bit (tests check it). That needs the pinch slots as the reset left them:
-the gripper may have moved, but no pinch point may change before the snapshot's stroke (a new
-grasp changes model fields a snapshot does not hold), and the tools must be kinematic (arms
-keep controller state in Python).
+(`SheetCut`), what the gripper holds (its vertex, patch and target: a regrasp between strokes
+changes model fields, which restoring sets again by closing on the same vertex) and the
+episode's record of what it cut. Restoring it into an episode freshly reset with the same
+set-up (fixed pins and pinch points so far) continues exactly as the episode it was taken
+from, bit for bit (tests check it). The tools must be kinematic (arms keep controller state
+in Python), and a regrasp needs kinematic pinch holds.
 """
 
 from __future__ import annotations
@@ -45,7 +45,8 @@ class Snapshot:
     material: tuple[tuple[np.ndarray, ...], ...]
     cut_log: tuple
     last_step_error: np.ndarray | None
-    gripper_target: np.ndarray | None  #: where the gripper slot holds its vertex (m)
+    grip: tuple | None  #: the gripper slot's vertex, patch offsets and target (`PinchSlots.grip`)
+    grasp_point_mm: np.ndarray | None  #: where the episode's gripper grasped (mm)
     setup: tuple  #: fixed pins and the pinch point of every stroke cut so far (and the next)
 
 
@@ -57,9 +58,9 @@ def _not_branchable(ep: Episode, stroke: int) -> str | None:
     """Why `ep` cannot be branched at `stroke` (None: it can)."""
     if ep.sim.arms is not None:
         return "episodes with arm-driven tools cannot be branched"
-    if len(set(_setup(ep, stroke)[1])) > 1:
+    if len(set(_setup(ep, stroke)[1])) > 1 and ep.sim.config.sim.pinch != "kinematic":
         return f"an episode whose pinch point changes before stroke {stroke} cannot be " \
-            "branched there"
+            f"branched there with {ep.sim.config.sim.pinch!r} pinch holds"
     if ep.index != 0:
         return "an episode is branched between strokes"
     return None
@@ -77,13 +78,12 @@ def snapshot(ep: Episode) -> Snapshot:
     sim = ep.sim
     cut = sim.cut
     err = getattr(ep, "last_step_error_mm", None)
-    held = ep.grasp_point_mm is not None
+    grasp = None if ep.grasp_point_mm is None else ep.grasp_point_mm.copy()
     return Snapshot(settled.capture(sim), sim.data.flexvert_xpos.copy(), cut._stiff.copy(),
                     sim.model.flex_matid.copy(), cut.intact.copy(), cut.cut_at.copy(), cut.clock,
                     ep.stroke, tuple(tuple(s) for s in ep._material[:ep.stroke]),
                     tuple(ep.cut_log), None if err is None else err.copy(),
-                    sim.pins.target(sim.gripper_slot) if held else None,
-                    _setup(ep, ep.stroke))
+                    sim.pins.grip(sim.gripper_slot), grasp, _setup(ep, ep.stroke))
 
 
 def restore(ep: Episode, snap: Snapshot):
@@ -93,6 +93,10 @@ def restore(ep: Episode, snap: Snapshot):
     if _setup(ep, snap.stroke) != snap.setup:
         raise ValueError("the episode's pins or pinch points differ from the snapshot's")
     sim, cut = ep.sim, ep.sim.cut
+    if snap.grip is None:
+        sim.release()
+    else:  # closing on another vertex (a regrasp) sets the model's fields as it did
+        sim.pins.hold_as(sim.gripper_slot, snap.grip)
     settled.restore(sim, snap.sim)
     sim.data.flexvert_xpos[:] = snap.xpos
     cut._stiff[:] = snap.stiffness
@@ -100,8 +104,7 @@ def restore(ep: Episode, snap: Snapshot):
     cut.intact[:] = snap.intact
     cut.cut_at[:] = snap.cut_at
     cut.clock = snap.clock
-    if snap.gripper_target is not None:
-        sim.pins.move(sim.gripper_slot, snap.gripper_target.copy())
+    ep.grasp_point_mm = None if snap.grasp_point_mm is None else snap.grasp_point_mm.copy()
     ep.stroke, ep.index, ep._prev = snap.stroke, 0, None
     ep._material[:snap.stroke] = [list(s) for s in snap.material]
     ep.cut_log = list(snap.cut_log)

@@ -39,15 +39,31 @@ def test_a_branched_prefix_continues_exactly_as_an_episode_cut_from_the_start():
     np.testing.assert_array_equal(b_qpos, sim.data.qpos)
 
 
-def test_only_episodes_between_strokes_whose_pinch_point_stays_branch():
-    c = get_testbed()["I"]
-    moves = Episode(c, CutPlan((0, 1, 2), False, (), ((50, 50), (50, 50), (30, 30))), SMALL)
-    moves.run(until_stroke=1)
-    snapshot(moves)  # the pinch point changes for stroke 2: still the one grasp so far
-    moves.run(until_stroke=2)
-    with pytest.raises(ValueError, match="pinch point changes"):
-        snapshot(moves)
-    mid = Episode(c, CutPlan((0, 1, 2), False), SMALL)
+@pytest.mark.parametrize("until", [1, 2])
+def test_a_prefix_with_a_moved_gripper_and_a_regrasp_continues_exactly(until):
+    """Stroke 1 keeps stroke 0's pinch point, the gripper where stroke 0 pulled it; stroke 2
+    regrasps elsewhere (model fields change): restored at either, the cut goes on exactly."""
+    c, sim = get_testbed()["I"], CuttingSim(SMALL)
+    plan = CutPlan((0, 1, 2), False, (), ((50, 50), (50, 50), (30, 30)))
+    pull = lambda ep: (2.0, -1.5) if ep.stroke == 0 else None  # noqa: E731
+    first = Episode(c, plan, SMALL, sim=sim)
+    first.run(pull, until_stroke=until)
+    snap = snapshot(first)
+    straight = first.run(pull)
+    qpos, armature = sim.data.qpos.copy(), sim.model.dof_armature.copy()
+    branched = Episode(c, plan, SMALL, sim=CuttingSim(SMALL))  # another sim, freshly reset
+    restore(branched, snap)
+    b = branched.run(pull)
+    assert b.symmetric_difference_mm2 == straight.symmetric_difference_mm2
+    np.testing.assert_array_equal(b.material_path, straight.material_path)
+    np.testing.assert_array_equal(branched.sim.data.qpos, qpos)
+    np.testing.assert_array_equal(branched.sim.model.dof_armature, armature)
+    with pytest.raises(ValueError, match="pins or pinch points differ"):
+        restore(Episode(c, CutPlan((0, 1, 2), False), SMALL), snap)
+
+
+def test_only_episodes_between_strokes_branch():
+    mid = Episode(get_testbed()["I"], CutPlan((0, 1, 2), False), SMALL)
     mid.step()
     with pytest.raises(ValueError, match="between strokes"):
         snapshot(mid)

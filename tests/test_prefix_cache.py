@@ -60,13 +60,24 @@ def test_prefixes_of_other_trials_pins_or_strokes_are_kept_apart(cache):
     assert (cache.hits, cache.misses, len(cache)) == (0, 4, 4)
 
 
-def test_a_prefix_whose_pinch_point_changes_is_cut_not_cached(cache):
+def test_a_prefix_with_a_regrasp_is_restored_bit_for_bit(cache):
+    """The pinch point changes after the first stroke: a restored prefix holds the new grasp
+    point, its patch and the model fields the regrasp set, exactly as one cut again."""
     plan = CutPlan(PLAN.order, False, (), ((60.0, 55.0), (30.0, 30.0), (30.0, 30.0)))
-    for _ in range(2):
-        ep = Episode(CONTOUR, plan, VARIED, seed=4, trial=0)
-        branching.cut_prefix(ep, 2, cache)
-        assert ep.stroke == 2 and ep.grasp_point_mm is not None
-    assert len(cache) == 0
+    first = Episode(CONTOUR, plan, VARIED, seed=4, trial=0)
+    branching.cut_prefix(first, 2, StateCache(maxsize=0))
+    grasp = first.grasp_point_mm.copy()  # the second grasp, where the sheet hangs then
+    assert np.linalg.norm(grasp[:2] - (30.0, 30.0)) < np.linalg.norm(grasp[:2] - (60.0, 55.0))
+    ref, ref_q = pulled(Episode(CONTOUR, plan, VARIED, seed=4, trial=0), 2,
+                        StateCache(maxsize=0))
+    pulled(Episode(CONTOUR, plan, VARIED, seed=4, trial=0), 2, cache)  # a miss
+    ep = Episode(CONTOUR, plan, VARIED, seed=4, trial=0)
+    branching.cut_prefix(ep, 2, cache)
+    np.testing.assert_array_equal(ep.grasp_point_mm, grasp)
+    got, got_q = pulled(Episode(CONTOUR, plan, VARIED, seed=4, trial=0), 2, cache)
+    assert (cache.hits, cache.misses) == (2, 1)
+    np.testing.assert_array_equal(got_q, ref_q)
+    assert got.summary() == ref.summary()
 
 
 def test_a_later_segments_environment_steps_the_same_from_a_cached_prefix(cache, monkeypatch):

@@ -16,7 +16,7 @@ from mdrlt.contours import load_contour, split_segments
 from mdrlt.registry import PROFILES, PathSearch, SearchProfile, method_cost
 from mdrlt.rundir import record
 from mdrlt.search import multipoint, stroke_paths
-from mdrlt.search.jobs import HoldBase, cut_combination
+from mdrlt.search.jobs import HoldBase, combination_prefix, cut_combination, load_policies
 from tests.test_learning import SMALL, TARGETS
 
 #: a small search that keeps a path on H's second stroke (1 mm steps suit the small sheet)
@@ -93,6 +93,25 @@ def test_the_phase_resumes_and_searches_again_only_from_another_start(searched, 
         calls.append(k) or (np.zeros((TINY.knots, 2)), [1e9])))
     stroke_paths.refine(load_contour("H"), other, 1e9, TINY, 0, VARIED, 2, out)
     assert calls == [0, 1]  # another start: its strokes are searched anew
+
+
+@pytest.mark.parametrize("trial", [0, 3])
+def test_a_path_continues_the_strokes_before_it_as_cut_once_bit_for_bit(searched, trial):
+    """The path search restores the strokes before its stroke (`combination_prefix`, policies
+    and paths included) instead of cutting them again for every path."""
+    out, _ = searched
+    c = load_contour("H")
+    _, tasks, dirs = multipoint.load_run(c, out, "mdrlt1", VARIED)
+    combo, policies = stroke_paths.Combination(tasks, dirs), load_policies(dirs)
+    config = VARIED if trial else VARIED.nominal()
+    start = combination_prefix(c, tasks, policies, 0, trial, config, 1)
+    knots = [[1.0, -2.0], [3.0, 0.5]]
+    whole = stroke_paths.cut_along(c, combo, policies, 1, knots, 0, trial, config)
+    cont = stroke_paths.cut_along(c, combo, policies, 1, knots, 0, trial, config, start)
+    assert cont.symmetric_difference_mm2 == whole.symmetric_difference_mm2
+    np.testing.assert_array_equal(cont.material_path, whole.material_path)
+    assert whole.symmetric_difference_mm2 != stroke_paths.cut_along(
+        c, combo, policies, 1, None, 0, trial, config, start).symmetric_difference_mm2
 
 
 def test_a_stroke_without_a_policy_follows_its_path():

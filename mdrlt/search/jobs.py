@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.branching import cut_prefix
+from mdrlt.branching import Snapshot, cut_prefix, restore, snapshot
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
@@ -409,15 +409,34 @@ def evaluate_run(contour: Contour, tasks: list, policy_dirs: list, trials: int,
     return [cut_combination(contour, tasks, policies, seed, t) for t in range(trials)]
 
 
-def cut_combination(contour: Contour, tasks: list, policies: list, seed: int, trial: int,
-                    config: Config | None = None) -> EpisodeResult:
-    """Cut the whole contour's episode `trial` with one (task, policy) per stroke, the gripper
-    regrasping at each stroke's pinch point (on `config`'s sheet where given, else on the
-    tasks')."""
+def _combination_episode(contour: Contour, tasks: list, seed: int, trial: int,
+                         config: Config | None) -> tuple[Episode, list]:
     if config is not None:
         tasks = [replace(t, config=config) for t in tasks]
-    ep = _episode(contour, tasks[0], seed, trial, [t.pinch_mm for t in tasks])
+    return _episode(contour, tasks[0], seed, trial, [t.pinch_mm for t in tasks]), tasks
+
+
+def cut_combination(contour: Contour, tasks: list, policies: list, seed: int, trial: int,
+                    config: Config | None = None, start: Snapshot | None = None
+                    ) -> EpisodeResult:
+    """Cut the whole contour's episode `trial` with one (task, policy) per stroke, the gripper
+    regrasping at each stroke's pinch point (on `config`'s sheet where given, else on the
+    tasks'), from the start of the episode or from `start` (`combination_prefix` of the same
+    episode, whose strokes before it cut as these tasks and policies do)."""
+    ep, tasks = _combination_episode(contour, tasks, seed, trial, config)
+    if start is not None:
+        restore(ep, start)
     return run_policies(ep, tasks, policies)
+
+
+def combination_prefix(contour: Contour, tasks: list, policies: list, seed: int, trial: int,
+                       config: Config | None, stroke: int) -> Snapshot:
+    """`cut_combination`'s episode cut up to `stroke` (its strokes before it), to continue
+    from there: every combination that differs from this one only from `stroke` on cuts
+    exactly as from the start (`mdrlt.branching`)."""
+    ep, tasks = _combination_episode(contour, tasks, seed, trial, config)
+    run_policies(ep, tasks, policies, until=stroke - 1)
+    return snapshot(ep)
 
 
 __all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",

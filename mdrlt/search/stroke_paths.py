@@ -21,13 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
+from mdrlt.branching import Snapshot
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.episode import EpisodeResult
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch, ranking_score
 from mdrlt.rundir import finished, write_json
-from mdrlt.search.jobs import cross_entropy_path, cut_combination, load_policies
+from mdrlt.search.jobs import combination_prefix, cross_entropy_path, cut_combination, \
+    load_policies
 
 FOLDER = "stroke_paths"  #: in a search's folder: one file per stroke
 
@@ -55,23 +57,29 @@ class Combination:
 
 
 def cut_along(contour: Contour, combo: Combination, policies: list, k: int, knots, seed: int,
-              trial: int, config: Config) -> EpisodeResult:
+              trial: int, config: Config, start: Snapshot | None = None) -> EpisodeResult:
     """Cut the whole contour's episode `trial` of `config` with `combo` (its loaded
-    `policies`), stroke `k` following the pull path `knots` with no policy (None: as it is)."""
+    `policies`), stroke `k` following the pull path `knots` with no policy (None: as it is),
+    from the episode's start or from `start` (its strokes before `k` cut by `combo`:
+    `jobs.combination_prefix`)."""
     if knots is not None:
         combo, policies = combo.with_path(k, knots), policies[:k] + [None] + policies[k + 1:]
-    return cut_combination(contour, combo.tasks, policies, seed, trial, config)
+    return cut_combination(contour, combo.tasks, policies, seed, trial, config, start)
 
 
 def search_stroke_path(contour: Contour, combo: Combination, k: int, search: PathSearch,
                        seed: int, config: Config) -> tuple[np.ndarray, list[float]]:
     """The pull path for stroke `k` of `combo` that cuts the whole contour's nominal episode
     best (`cross_entropy_path` from the stroke's base offset, seeded by `seed` and `k`), and
-    every path's ranking score (mm²), the start's first."""
+    every path's ranking score (mm²), the start's first. Every path continues the strokes
+    before `k` as cut once (`jobs.combination_prefix`): exactly, and that much cheaper."""
     policies = load_policies(combo.policy_dirs)
+    nominal = config.nominal()
+    prefix = combination_prefix(contour, combo.tasks, policies, seed, 0, nominal, k) \
+        if k else None
 
     def whole(knots) -> float:
-        r = cut_along(contour, combo, policies, k, knots, seed, 0, config.nominal())
+        r = cut_along(contour, combo, policies, k, knots, seed, 0, nominal, prefix)
         return ranking_score(r.symmetric_difference_mm2, r.unstable)
 
     start = np.tile(np.asarray(combo.tasks[k].base_offset_mm, float), (search.knots, 1))

@@ -111,6 +111,24 @@ class PinchSlots:
             self.data.eq_active[eqs] = 1
         self.move(slot, xpos[0].copy() if target_m is None else target_m)
 
+    def grip(self, slot: int) -> tuple[int, np.ndarray, np.ndarray] | None:
+        """What a slot holds, to hold it again (`hold_as`): its centre vertex, the patch's
+        offsets from it (m) and its target (m); None where it is open."""
+        if self.vertex[slot] < 0:
+            return None
+        return int(self.vertex[slot]), self._offset[slot].copy(), self._target[slot].copy()
+
+    def hold_as(self, slot: int, grip: tuple[int, np.ndarray, np.ndarray]):
+        """Hold what `grip` recorded, exactly: closed on its vertex (the model's fields as a
+        grasp there sets them), with its patch offsets and target (kinematic holds only)."""
+        if self.cfg.pinch != "kinematic":
+            raise ValueError(f"a {self.cfg.pinch!r} pinch cannot be held again from a record")
+        vertex, offset, target = grip
+        if self.vertex[slot] != vertex:
+            self.hold(slot, vertex)
+        self._offset[slot] = offset.copy()
+        self.move(slot, target.copy())
+
     def move(self, slot: int, target_m):
         """Move a held patch so that its centre vertex's target is `target_m` (world, m)."""
         if self.vertex[slot] < 0:
