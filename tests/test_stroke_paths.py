@@ -5,7 +5,9 @@ resumes, and a profile that adds it reuses every other method's work."""
 
 import json
 import shutil
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -112,6 +114,15 @@ def test_a_path_continues_the_strokes_before_it_as_cut_once_bit_for_bit(searched
     np.testing.assert_array_equal(cont.material_path, whole.material_path)
     assert whole.symmetric_difference_mm2 != stroke_paths.cut_along(
         c, combo, policies, 1, None, 0, trial, config, start).symmetric_difference_mm2
+
+
+def test_the_bench_replays_a_stored_stroke_search_exactly_with_and_without_the_prefix(
+        searched):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    import bench_stroke_paths
+    got = bench_stroke_paths.replay(searched[0], 1, VARIED, load_contour("H"))
+    assert got["equal_on"] and got["equal_off"] and got["episodes"] == TINY.episodes()
+    assert 0 < got["prefix_length"] < 1 and got["on_s"] > 0
 
 
 def test_a_stroke_without_a_policy_follows_its_path():

@@ -68,15 +68,17 @@ def cut_along(contour: Contour, combo: Combination, policies: list, k: int, knot
 
 
 def search_stroke_path(contour: Contour, combo: Combination, k: int, search: PathSearch,
-                       seed: int, config: Config) -> tuple[np.ndarray, list[float]]:
+                       seed: int, config: Config, restore_prefix: bool = True
+                       ) -> tuple[np.ndarray, list[float]]:
     """The pull path for stroke `k` of `combo` that cuts the whole contour's nominal episode
     best (`cross_entropy_path` from the stroke's base offset, seeded by `seed` and `k`), and
     every path's ranking score (mm²), the start's first. Every path continues the strokes
-    before `k` as cut once (`jobs.combination_prefix`): exactly, and that much cheaper."""
+    before `k` as cut once (`jobs.combination_prefix`; `restore_prefix` False: cut again for
+    each path, the same scores bit for bit)."""
     policies = load_policies(combo.policy_dirs)
     nominal = config.nominal()
     prefix = combination_prefix(contour, combo.tasks, policies, seed, 0, nominal, k) \
-        if k else None
+        if k and restore_prefix else None
 
     def whole(knots) -> float:
         r = cut_along(contour, combo, policies, k, knots, seed, 0, nominal, prefix)
