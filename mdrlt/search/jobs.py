@@ -440,5 +440,5 @@ def combination_prefix(contour: Contour, tasks: list, policies: list, seed: int,
 
 
 __all__ = ["CandidateJob", "ComboJob", "LearnedController", "TrainConfig", "evaluate_run",
-           "candidate_score", "cut_combination", "load_policies", "run_candidate",
-           "run_policies", "score_combination"]
+           "candidate_score", "combination_prefix", "cut_combination", "gate_view",
+           "load_policies", "run_candidate", "run_policies", "score_combination"]
