@@ -44,6 +44,7 @@ def load(folders: list[Path]) -> dict:
             if all(m in res for m in NEEDED) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
                 res["sdrlt"]["base_offsets_mm"] = sel.get("base_offsets_mm")  # None: no search
+                res["sdrlt"]["base_paths_mm"] = sel.get("base_paths_mm")
                 for m in LEARNED:
                     if m in res:
                         res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
@@ -113,7 +114,8 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
         sfp, sd = r["sfp"], r["sdrlt"]
         ratio = sd["mean_symmetric_difference_mm2"] / sfp["mean_symmetric_difference_mm2"]
         at = sd["pinch_point"] == sfp["pinch_point"]
-        kept = sd["policies"] != [None]  # None: the finalist's policy was not kept
+        kept = "yes" if sd["policies"] != [None] else \
+            "no (its path)" if (sd.get("base_paths_mm") or [[]])[0] else "no (holds still)"
         same += at
         base = (sd.get("base_offsets_mm") or [None])[0]  # SDRLT: one stroke
         searched += base is not None
@@ -126,7 +128,7 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
         lines.append(f"| {name} | {sfp['mean_symmetric_difference_mm2']:.1f} ± "
                      f"{sfp['std_symmetric_difference_mm2']:.1f} | "
                      f"{sd['mean_symmetric_difference_mm2']:.1f} | {ratio:.3f} | "
-                     f"{'yes' if at else 'no'} | {'yes' if kept else 'no (holds still)'} | "
+                     f"{'yes' if at else 'no'} | {kept} | "
                      f"{'–' if base is None else ', '.join(f'{x:g}' for x in base)} |")
     lines += ["", f"SDRLT better than SFP on {better} of {len(results)} shapes (at SFP's pinch "
               f"point on {same}), mean ratio {np.mean(ratios):.3f}; worse by more than SFP's "

@@ -18,7 +18,7 @@ SHAPES = {"one": dict(ntb=(100, 10), sfp=(60, 4), stp=(70, 6), sdrlt=(50, 8), md
 
 
 def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=None,
-              only=None):
+              only=None, paths=None):
     for name, methods in SHAPES.items():
         methods = {m: v for m, v in methods.items() if only is None or m in only}
         d = root / "contours" / name
@@ -31,6 +31,8 @@ def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=
         sel = dict(policies=list(policies))
         if bases:  # the finalist's searched base offset, per shape
             sel["base_offsets_mm"] = [bases[name]]
+        if paths:  # the path it cuts along, per shape
+            sel["base_paths_mm"] = [paths[name]]
         (d / "search_sdrlt" / "selection.json").write_text(json.dumps(sel))
     (root / "contours" / "unfinished").mkdir()  # no method finished: left out
 
@@ -57,6 +59,13 @@ def test_sdrlt_against_sfp_counts_wins_and_losses_beyond_the_spread(tmp_path):
     assert any("| one |" in line and "no (holds still)" in line for line in lines)
     assert "at SFP's pinch point on 2" in lines[-1]
     assert lines[2].endswith("| – |")  # no offset search recorded
+
+
+def test_a_refused_policy_that_cuts_along_its_path_says_so(tmp_path):
+    write_run(tmp_path, policies=[None], paths=dict(one=[[1.0, 0.0], [2.0, 0.0]], two=[]))
+    lines, _ = lt.per_shape(lt.load([tmp_path]))
+    assert any("| one |" in line and "no (its path)" in line for line in lines)
+    assert any("| two |" in line and "no (holds still)" in line for line in lines)
 
 
 def test_the_base_offsets_sdrlt_searched_are_shown_and_holding_still_counted(tmp_path):
