@@ -319,17 +319,18 @@ SHARED_SEARCH = 2
 #: the path: the constant offsets of the grid miss pulls that change over the cut
 #: (docs/learning.md, "Pull paths"); the multi-point methods are "pull3"'s
 PROFILES["paths"] = replace(PROFILES["pull3"], base_path=PathSearch())
-#: the default since 2026-12-24: "paths" where a multi-point search's chosen combination is
-#: then refined stroke by stroke with pull paths searched on the whole contour
+#: the default on 2026-12-24 (morning): "paths" where a multi-point search's chosen
+#: combination is then refined stroke by stroke with pull paths searched on the whole contour
 #: (`search.stroke_paths`; 61 nominal episodes and 5 selection trials a stroke): a stroke's
 #: pull changes how the strokes after it cut; on the 14 anchors and the testbed every learned
 #: method cuts better than with "pull3" or "paths" (docs/learning.md, "Stroke paths")
 PROFILES["refined"] = replace(PROFILES["paths"], stroke_paths=PathSearch())
-#: "refined" where an SDRLT finalist's untrained start is its path, not holding still
-#: (`path_start`): its residual policy must beat the path, and a refused one cuts along the
-#: path where that beats holding still (docs/learning.md, "The path start")
+#: the default since 2026-12-24: "refined" where an SDRLT finalist's untrained start is its
+#: path, not holding still (`path_start`): its residual policy must beat the path, and a
+#: refused one cuts along the path where that beats holding still (on the anchors SDRLT cuts
+#: better on 2 shapes and the same on the rest; docs/learning.md, "The path start")
 PROFILES["pathstart"] = replace(PROFILES["refined"], path_start=True)
-DEFAULT_PROFILE = "refined"
+DEFAULT_PROFILE = "pathstart"
 
 
 def search_profile(profile: str | SearchProfile) -> SearchProfile:
