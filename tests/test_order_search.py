@@ -62,6 +62,25 @@ def test_a_prefix_with_a_moved_gripper_and_a_regrasp_continues_exactly(until):
         restore(Episode(c, CutPlan((0, 1, 2), False), SMALL), snap)
 
 
+def test_servo_pinch_holds_branch_without_a_regrasp_and_refuse_one():
+    from dataclasses import replace
+    servo = replace(SMALL, sim=replace(SMALL.sim, pinch="servo"))
+    c = get_testbed()["I"]
+    keep = CutPlan((0, 1, 2), False, (), ((50, 50),) * 3)
+    first = Episode(c, keep, servo)
+    first.run(lambda ep: (1.0, 0.5), until_stroke=1)
+    snap = snapshot(first)
+    straight = first.run(lambda ep: (1.0, 0.5))
+    branched = Episode(c, keep, servo)
+    restore(branched, snap)
+    assert branched.run(lambda ep: (1.0, 0.5)).symmetric_difference_mm2 == \
+        straight.symmetric_difference_mm2
+    moves = Episode(c, CutPlan((0, 1, 2), False, (), ((50, 50), (30, 30), (30, 30))), servo)
+    moves.run(until_stroke=2)
+    with pytest.raises(ValueError, match="'servo' pinch holds"):
+        snapshot(moves)
+
+
 def test_only_episodes_between_strokes_branch():
     mid = Episode(get_testbed()["I"], CutPlan((0, 1, 2), False), SMALL)
     mid.step()

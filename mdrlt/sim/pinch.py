@@ -119,14 +119,16 @@ class PinchSlots:
         return int(self.vertex[slot]), self._offset[slot].copy(), self._target[slot].copy()
 
     def hold_as(self, slot: int, grip: tuple[int, np.ndarray, np.ndarray]):
-        """Hold what `grip` recorded, exactly: closed on its vertex (the model's fields as a
-        grasp there sets them), with its patch offsets and target (kinematic holds only)."""
-        if self.cfg.pinch != "kinematic":
-            raise ValueError(f"a {self.cfg.pinch!r} pinch cannot be held again from a record")
+        """Hold what `grip` recorded, exactly, at its target: on another vertex than now,
+        closed there (the model's fields as a grasp there sets them) with its patch offsets
+        (kinematic holds only)."""
         vertex, offset, target = grip
         if self.vertex[slot] != vertex:
+            if self.cfg.pinch != "kinematic":
+                raise ValueError(f"a {self.cfg.pinch!r} pinch cannot close on another vertex "
+                                 "from a record")
             self.hold(slot, vertex)
-        self._offset[slot] = offset.copy()
+            self._offset[slot] = offset.copy()
         self.move(slot, target.copy())
 
     def move(self, slot: int, target_m):
