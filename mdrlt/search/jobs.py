@@ -245,11 +245,18 @@ def selection_scores(job: CandidateJob, policy, start, config: Config, trials: i
     out = {}
     runs = [("", policy), ("untrained_", start)] + ([("still_", None)] if start is not None else [])
     for k, pol in runs:
-        scores = [candidate_score(job, pol, config, SELECTION_TRIAL0 + t)[0]
-                  for t in range(trials)]
-        out[f"{k}selection_mm2"] = float(np.mean(scores))
-        out[f"{k}selection_trials_mm2"] = [float(v) for v in scores]
+        out.update(_on_selection_trials(job, pol, config, trials, k))
     return out
+
+
+def _on_selection_trials(job: CandidateJob, policy, config: Config, trials: int,
+                         prefix: str) -> dict:
+    """`policy`'s mean score (mm²) and each trial's over the selection trials, as
+    `{prefix}selection_mm2` and `{prefix}selection_trials_mm2`."""
+    scores = [candidate_score(job, policy, config, SELECTION_TRIAL0 + t)[0]
+              for t in range(trials)]
+    return {f"{prefix}selection_mm2": float(np.mean(scores)),
+            f"{prefix}selection_trials_mm2": [float(v) for v in scores]}
 
 
 def needs_path_start(job: CandidateJob, res: dict) -> bool:
@@ -263,11 +270,9 @@ def with_path_start(job: CandidateJob, res: dict) -> dict:
     `HoldBase` (where its still-start policy begins): nominal (`path_score_mm2`,
     `path_unstable`) and on the selection trials (`path_selection_...`)."""
     score, unstable = candidate_score(job, HoldBase(), nominal(job.task.config), 0)
-    scores = [candidate_score(job, HoldBase(), job.selection_config, SELECTION_TRIAL0 + t)[0]
-              for t in range(job.selection_trials)]
     return {**res, "path_score_mm2": score, "path_unstable": unstable,
-            "path_selection_mm2": float(np.mean(scores)),
-            "path_selection_trials_mm2": [float(v) for v in scores]}
+            **_on_selection_trials(job, HoldBase(), job.selection_config, job.selection_trials,
+                                   "path_")}
 
 
 def gate_view(trained: dict, path_start: bool) -> dict:
