@@ -32,8 +32,9 @@ BASELINE_DRAW = ("profile.baseline_candidates",)
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
 #: from it (`SearchProfile.path_start`)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
-#: ... and only the multi-point searches refine their combination with stroke paths
-STROKE_PATH_SETTINGS = ("profile.search.stroke_paths",)
+#: ... and only the multi-point searches refine their combination with stroke paths, and
+#: start their finalists from their searched offsets (`SearchProfile.offset_start`)
+STROKE_PATH_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start")
 _SINGLE = PATH_SETTINGS + STROKE_PATH_SETTINGS
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
@@ -46,11 +47,12 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
 #: stroke, so they never regrasp nor keep a pinch point of another stroke, and the stroke
 #: paths come after them (`reproduce --reuse` copies them and runs the evaluation phase, its
 #: stroke paths and the trials)
+#: (a search adds the start's scores to a trained finalist copied from a run without
+#: it, `search.jobs.with_path_start`)
 CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW
                      + _SINGLE,
                      "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
                      # SDRLT's trained finalists, to which a search adds their path start
-                     # (`search.jobs.with_path_start`)
                      "sdrlt": IGNORES["sdrlt"] + ("profile.search.path_start",)}
 #: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
 DEFAULT_CANDIDATES = 30
@@ -167,6 +169,13 @@ class SearchProfile:
     #: only where it cuts better than the path, and refused, it cuts along the path (no
     #: policy) where that beats holding still on the selection trials (`jobs.cuts_with`)
     path_start: bool = False
+    #: with `base_grid` and selection trials: a multi-point finalist's untrained start is its
+    #: searched offset (held by `HoldBase`, where its residual policy begins), not holding
+    #: still, as `path_start` for SDRLT's path: its policy is kept only where it cuts better
+    #: than holding the offset, and refused, it holds the offset (no policy) where that beats
+    #: holding still on the selection trials; a finalist whose offset search kept holding
+    #: still is gated as before
+    offset_start: bool = False
     #: multi-point searches: a last phase refines the chosen combination stroke by stroke
     #: with a pull path searched on the whole contour's cut (`PathSearch`), each kept only
     #: where it cuts the nominal episode and the `selection_trials` better
@@ -190,7 +199,7 @@ class SearchProfile:
                                                  "base_path": None, "stroke_paths": None,
                                                  "base_search": "grid", "keep_pinch": False,
                                                  "choose_pins": False, "sdrlt_finalists": 0,
-                                                 "path_start": False}
+                                                 "path_start": False, "offset_start": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -199,6 +208,8 @@ class SearchProfile:
                              "offset_mm > 0)")
         if self.path_start and not (self.base_path and self.selection_trials):
             raise ValueError("path_start needs a base_path search and selection trials")
+        if self.offset_start and not (self.base_grid >= 2 and self.selection_trials):
+            raise ValueError("offset_start needs a base offset search and selection trials")
 
     def base_offsets(self) -> tuple[tuple[float, float], ...]:
         """The grid a finalist's base offset is searched on (mm), holding still first; ()
@@ -330,6 +341,10 @@ PROFILES["refined"] = replace(PROFILES["paths"], stroke_paths=PathSearch())
 #: refused one cuts along the path where that beats holding still (on the anchors SDRLT cuts
 #: better on 2 shapes and the same on the rest; docs/learning.md, "The path start")
 PROFILES["pathstart"] = replace(PROFILES["refined"], path_start=True)
+#: "pathstart" where a multi-point finalist's untrained start is its searched offset, not
+#: holding still (`offset_start`), as an SDRLT finalist's is its path (docs/learning.md,
+#: "The offset start")
+PROFILES["basestart"] = replace(PROFILES["pathstart"], offset_start=True)
 DEFAULT_PROFILE = "pathstart"
 
 
@@ -343,8 +358,8 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     return PROFILES[profile]
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, paths=30, refined=30, pathstart=30, shared=30,
-                           trained=10, paper=30)
+                           pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
+                           shared=30, trained=10, paper=30)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,
@@ -369,8 +384,10 @@ def method_cost(contour, method: str, trials: int, candidates: int,
         joints = len(joint_points(contour, split_segments(contour)))  # one pin each
         pin_test = 2 ** joints if method == "mdrlt2" and prof.choose_pins and joints else 0
         # a path start's nominal and selection episodes, also for finalists trained before
-        start = policies * (1 + prof.selection_trials) if prof.path_start and \
-            method == "sdrlt" else 0
+        # (a multi-point finalist's offset start only where its offset search moved it: at
+        # most every finalist)
+        start = policies * (1 + prof.selection_trials) if (
+            prof.path_start if method == "sdrlt" else prof.offset_start) else 0
         if not trained:
             policies = scored = base = 0
         refine = 0 if method == "sdrlt" or not prof.stroke_paths else \

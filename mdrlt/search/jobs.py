@@ -51,6 +51,9 @@ class CandidateJob:
     #: with `base_path` and selection trials: the policy's untrained start is its path (held
     #: by `HoldBase`, where a still-start policy begins), not holding still (`path_start`)
     path_start: bool = False
+    #: with `base_grid` and selection trials: ... is its base offset where that is not holding
+    #: still (`SearchProfile.offset_start`)
+    offset_start: bool = False
 
     @property
     def policy(self) -> Path | None:
@@ -260,15 +263,20 @@ def _on_selection_trials(job: CandidateJob, policy, config: Config, trials: int,
 
 
 def needs_path_start(job: CandidateJob, res: dict) -> bool:
-    """Whether a trained finalist's result still lacks its path start's scores."""
-    return bool(job.path_start and job.train is not None and job.selection_trials and
-                res.get("base_path_mm") and "path_score_mm2" not in res)
+    """Whether a trained finalist starts from its base, not holding still (its path with
+    `path_start`, its offset with `offset_start`), and its result still lacks that start's
+    scores."""
+    base = (job.path_start and res.get("base_path_mm")) or \
+        (job.offset_start and any(res.get("base_offset_mm") or ()))
+    return bool(base and job.train is not None and job.selection_trials and
+                "path_score_mm2" not in res)
 
 
 def with_path_start(job: CandidateJob, res: dict) -> dict:
-    """A path finalist's result (`job.task` holding its path) with its path's scores, held by
-    `HoldBase` (where its still-start policy begins): nominal (`path_score_mm2`,
-    `path_unstable`) and on the selection trials (`path_selection_...`)."""
+    """A finalist's result (`job.task` holding its base: path, or offset) with its base's
+    scores, held by `HoldBase` (where its still-start policy begins): nominal
+    (`path_score_mm2`, `path_unstable`) and on the selection trials (`path_selection_...`;
+    "path" also names a constant offset)."""
     score, unstable = candidate_score(job, HoldBase(), nominal(job.task.config), 0)
     return {**res, "path_score_mm2": score, "path_unstable": unstable,
             **_on_selection_trials(job, HoldBase(), job.selection_config, job.selection_trials,
@@ -277,7 +285,8 @@ def with_path_start(job: CandidateJob, res: dict) -> dict:
 
 def gate_view(trained: dict, path_start: bool) -> dict:
     """A trained finalist's result as its gate (`beats_start`, `cuts_with`) sees it: with
-    `path_start` and its path scored, its untrained start is its path (`start_score_mm2`,
+    `path_start` (a path or offset start) and its base scored (`with_path_start`), its
+    untrained start is its base, path or offset (`start_score_mm2`,
     `untrained_...`) and holding still, scored as its start before, the third option
     (`still_...`); else as it is."""
     if not (path_start and "path_score_mm2" in trained):
@@ -343,13 +352,15 @@ class LearnedController:
     """An `Episode.run` controller with one (task, policy) per stroke: every
     `points_per_action` trajectory points of a stroke the stroke's policy observes and moves
     the gripper, exactly as in its environment; a stroke without a policy holds its pinch
-    point still, or follows its pull path (`HoldBase`) where its task has one. Actions are
+    point still, or holds its base (`HoldBase`: its pull path or offset) where its task has
+    one. Actions are
     the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled
     (torch seeded by the episode's seed and trial)."""
 
     def __init__(self, tasks: list, policies: list, deterministic: bool = MOST_LIKELY_ACTION):
         self.configs, self.deterministic = tasks, deterministic
-        self.policies = [HoldBase() if p is None and t is not None and t.base_path_mm else p
+        self.policies = [HoldBase() if p is None and t is not None and
+                         (t.base_path_mm or any(t.base_offset_mm)) else p
                          for t, p in zip(tasks, policies)]
         self._episode = None
 

@@ -239,7 +239,7 @@ def run_search(contour: Contour, variant: str, out_dir,
             (prof.base_offsets(), prof.base_search, prof.base_path), config, executor, workers,
             ray_address,
             f"{contour.name}: {variant} {'fine-tuning' if shared else 'training finalists'}",
-            quiet, prof.path_start)
+            quiet, prof.path_start, prof.offset_start)
 
     if whole:  # each candidate was already scored on the whole contour
         best_job, best, chosen_by = best_single(per_stroke[0])
@@ -342,7 +342,7 @@ def _str(path) -> str | None:
 
 def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_trials: int,
                      base: tuple, config: Config, executor, workers, ray_address, what: str,
-                     quiet: bool, path_start: bool = False):
+                     quiet: bool, path_start: bool = False, offset_start: bool = False):
     """Train a policy for each stroke's best `finalists` candidates: fine-tune the shared
     policy they were scored by (into `candidates/S_NN/finetune/`) or, for candidates scored
     holding still, train one from scratch (`.../train/`); a finalist keeps the trained policy
@@ -355,7 +355,8 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
     with a `base_path` search and a whole-contour task (SDRLT), around the best path from it
     (`jobs.best_base_path`), and its task holds that base wherever the policy is kept. With
     `path_start`, such a path finalist's untrained start is its path: refused, it cuts along
-    the path with no policy where that beats holding still on the selection trials.
+    the path with no policy where that beats holding still on the selection trials; with
+    `offset_start`, a multi-point finalist's is its offset (where not holding still) alike.
     Returns the updated per-stroke (job, result) lists and the number of policies trained."""
     base_grid, base_search, base_path = base
     picks = [(k, i) for k, s in enumerate(per_stroke) for i in np.argsort(
@@ -364,19 +365,20 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
                     base_grid=() if job.init_policy else base_grid, base_search=base_search,
                     base_path=None if job.init_policy or job.task.segment is not None
                     else base_path, path_start=path_start,
+                    offset_start=offset_start and job.task.segment is not None,
                     out_dir=str(Path(job.out_dir) / ("finetune" if job.init_policy else "train")))
             for job in (per_stroke[k][i][0] for k, i in picks)]
     results = run_jobs(run_candidate, jobs, executor, workers, ray_address, what, quiet)
     out = [list(s) for s in per_stroke]
     for (k, i), job, res in zip(picks, jobs, results):
         start, before = out[k][i]
-        res = gate_view(res, path_start)
+        res = gate_view(res, path_start or offset_start)
         kind = cuts_with(res, before)
         if kind == "trained":
             out[k][i] = (replace(job, task=based(job.task, res)),
                          {**res, "untrained_score_mm2": before["score_mm2"]})
-        elif "start_score_mm2" in res:  # refused, a path start: along its path, no policy,
-            if kind == "start":  # or else held still
+        elif "start_score_mm2" in res:  # refused, a base start: its path or offset held, no
+            if kind == "start":  # policy, or else held still
                 out[k][i] = (replace(start, task=based(start.task, res)), {
                     **before, "score_mm2": res["start_score_mm2"],
                     "unstable": res["start_unstable"],
@@ -392,10 +394,11 @@ def _train_finalists(per_stroke, finalists: int, train: TrainConfig, selection_t
 
 
 def path_start_of(search_dir) -> bool:
-    """Whether a search's path finalists start from their paths (its manifest's profile,
-    `SearchProfile.path_start`): how its gate reads their results (`jobs.gate_view`)."""
-    manifest = finished(Path(search_dir) / "manifest.json") or {}
-    return bool(manifest.get("profile", {}).get("path_start", False))
+    """Whether a search's finalists start from their bases (its manifest's profile,
+    `SearchProfile.path_start` or `offset_start`): how its gate reads their results
+    (`jobs.gate_view`)."""
+    prof = (finished(Path(search_dir) / "manifest.json") or {}).get("profile", {})
+    return bool(prof.get("path_start", False) or prof.get("offset_start", False))
 
 
 def based(task: TensionTaskConfig, res: dict) -> TensionTaskConfig:
