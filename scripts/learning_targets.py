@@ -82,7 +82,7 @@ def gate(search_dir: Path) -> list[dict]:
 def gate_lines(results: dict) -> list[str]:
     """Selection trials won by the kept and the refused finalists, per method."""
     lines = ["| method | finalists | fine-tuned | kept | trials won by the kept | by the refused "
-             "| refused for holding still (a fine-tune or a path start) |",
+             "| refused for holding still (a fine-tune or a base start) |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     learned = [m for m in LEARNED if m in methods_of(results)]
     for m in learned:

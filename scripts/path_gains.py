@@ -1,12 +1,15 @@
 """Where a `paths` search's gain comes from: per trained finalist, its nominal episode held
 still, at its base offset, along its searched pull path, and with its trained residual
 policy (mm²), and whether the gate kept the policy (refused, a finalist of a `pathstart`
-search may cut along its path); and, for a `refined` multi-point search,
-what its stroke paths did to the chosen combination.
+search may cut along its path); for a multi-point search's finalists whose offset search
+moved off holding still, the same without a path (refused, a finalist of a `basestart`
+search may hold its offset); and, for a `refined` multi-point search, what its stroke paths
+did to the chosen combination.
 
 Reads the finalists of every search of `mdrlt reproduce` folders (`candidates/S_NN/train` with
 its `train_base.json` and `train_path.json`); prints markdown: one row per (contour, method),
-then the medians over all finalists of each score as a fraction of holding still. Then one
+then the medians over all finalists of each score as a fraction of holding still; the
+offset finalists alike. Then one
 row per refined search (`selection.json`'s `stroke_paths`): the strokes kept, the nominal
 score and the selection trials' mean before the first stroke and after the last, and the
 median ratio after / before over the searches.
@@ -31,28 +34,29 @@ from mdrlt.search.multipoint import path_start_of
 
 
 #: a refused finalist's mark: what it cuts with instead (`jobs.cuts_with`)
-REFUSED = dict(still=" (refused)", path=" (refused: its path)")
+REFUSED = dict(still=" (refused)", path=" (refused: its path)",
+               offset=" (refused: its offset)")
 
 
-def finalists(search: Path) -> list[dict]:
-    """Each finalist of a search that searched a pull path: its scores (mm²) and the gate."""
-    out, path_start = [], None
-    for path in sorted(search.glob("candidates/*/train_path.json")):
-        cand = path.parent
-        held, trained, walk = (finished(cand / f) for f in
-                               ("result.json", "train/result.json", "train_path.json"))
-        if None in (held, trained, walk):
+def finalists(search: Path, paths: bool = True) -> list[dict]:
+    """Each finalist of a search that searched a pull path (`paths`) or, else, only an offset
+    off holding still: its nominal scores (mm²) and the gate."""
+    out, path_start = [], path_start_of(search)
+    for cand in sorted(p.parent for p in search.glob("candidates/*/train")):
+        held, trained, offsets, walk = (finished(cand / f) for f in (
+            "result.json", "train/result.json", "train_base.json", "train_path.json"))
+        if None in (held, trained, walk if paths else offsets) or \
+                not (paths or (walk is None and any(trained["base_offset_mm"]))):
             continue
-        if path_start is None:
-            path_start = path_start_of(search)
         seen = gate_view(trained, path_start)
         cuts = cuts_with(seen, held)
-        if cuts == "start":  # a still start is holding still; a path start, the path
-            cuts = "path" if seen is not trained else "still"
-        out.append(dict(still=held["score_mm2"],
-                        offset=walk["scores_mm2"][0],  # the path search's start
-                        path=min(walk["scores_mm2"]), trained=trained["score_mm2"],
-                        kept=cuts == "trained", cuts=cuts))
+        if cuts == "start":  # a still start is holding still; a base start, the base
+            cuts = ("path" if paths else "offset") if seen is not trained else "still"
+        offset = walk["scores_mm2"][0] if paths else \
+            offsets["scores_mm2"][offsets["grid"].index(trained["base_offset_mm"])]
+        out.append(dict(still=held["score_mm2"], offset=offset,  # (the path search's start)
+                        path=min(walk["scores_mm2"]) if paths else None,
+                        trained=trained["score_mm2"], kept=cuts == "trained", cuts=cuts))
     return out
 
 
@@ -75,27 +79,34 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", type=Path)
     args = ap.parse_args()
-    rows, every, refined = [], [], []
+    rows, every, refined = {True: [], False: []}, {True: [], False: []}, []
     for folder in args.folders:
         for name, res in sorted(finished_methods(folder).items()):
             for m in LEARNED:
                 if m not in res or res[m].get("same_as"):
                     continue
-                fins = finalists(search_path(folder, name, m))
-                every += fins
-                rows += [f"| {name} | {LABELS[m]} | " + "; ".join(
-                    f"{f['still']:.1f} / {f['offset']:.1f} / {f['path']:.1f} / {f['trained']:.1f}"
-                    f"{'' if f['kept'] else REFUSED[f['cuts']]}" for f in fins) + " |"] \
-                    if fins else []
+                for paths in (True, False):
+                    fins = finalists(search_path(folder, name, m), paths)
+                    every[paths] += fins
+                    rows[paths] += [f"| {name} | {LABELS[m]} | " + "; ".join(
+                        " / ".join(f"{f[k]:.1f}" for k in _SCORES[paths]) +
+                        ("" if f["kept"] else REFUSED[f["cuts"]]) for f in fins) + " |"] \
+                        if fins else []
                 if (r := stroke_paths(search_path(folder, name, m))) is not None:
                     refined.append((name, m, r))
-    if not (every or refined):
+    if not (every[True] or refined):
         raise MdrltError("no finished search with pull paths in " +
                          ", ".join(map(str, args.folders)))
-    if every:
-        _finalist_lines(rows, every)
+    if every[True]:
+        _finalist_lines(rows[True], every[True])
+    if every[False]:
+        _offset_lines(rows[False], every[False])
     if refined:
         _stroke_lines(refined)
+
+
+#: a finalist's nominal scores in its row: with a path, and with an offset only
+_SCORES = {True: ("still", "offset", "path", "trained"), False: ("still", "offset", "trained")}
 
 
 def _stroke_lines(refined: list):
@@ -122,6 +133,19 @@ def _finalist_lines(rows: list, every: list):
           f"the residual policy cut better than its path on "
           f"{sum(f['trained'] < f['path'] - 1e-9 for f in every)}, and the gate kept "
           f"{sum(f['kept'] for f in every)}.")
+
+
+def _offset_lines(rows: list, every: list):
+    print("\n| contour | method | offset finalists: still / offset / trained (mm², nominal) |")
+    print("| --- | --- | --- |")
+    print("\n".join(rows))
+    ratio = lambda k: float(np.median([f[k] / f["still"] for f in every]))  # noqa: E731
+    print(f"\n{len(every)} multi-point finalists off holding still; medians of the nominal "
+          f"score over holding still: offset {ratio('offset'):.3f}, trained "
+          f"{ratio('trained'):.3f}; the residual policy cut better than its offset on "
+          f"{sum(f['trained'] < f['offset'] - 1e-9 for f in every)}; the gate kept "
+          f"{sum(f['kept'] for f in every)}, and refused, "
+          f"{sum(f['cuts'] == 'offset' for f in every)} hold their offset.")
 
 
 if __name__ == "__main__":

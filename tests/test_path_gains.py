@@ -59,3 +59,23 @@ def test_a_refined_search_reads_its_strokes_from_before_the_first_to_after_the_l
     assert path_gains.stroke_paths(tmp_path)["refined"] == 50.0  # none kept: as chosen
     _json(tmp_path / "selection.json", dict(policies=[None]))
     assert path_gains.stroke_paths(tmp_path) is None
+
+
+def test_a_multi_point_finalist_off_holding_still_reads_its_offset_and_its_gate(tmp_path):
+    _json(tmp_path / "manifest.json", dict(profile=dict(path_start=True, offset_start=True)))
+    grid = [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]
+    for name, off, sel in (("0_00", [2.0, 0.0], 90.0), ("1_00", [0.0, 0.0], 80.0)):
+        c = tmp_path / "candidates" / name
+        _json(c / "result.json", dict(score_mm2=100.0, unstable=False))
+        _json(c / "train_base.json", dict(grid=grid, scores_mm2=[100.0, 88.0, 99.0],
+                                          base_offset_mm=off))
+        _json(c / "train" / "result.json", dict(
+            score_mm2=70.0, unstable=False, base_offset_mm=off, selection_mm2=sel,
+            untrained_selection_mm2=98.0, untrained_selection_trials_mm2=[98.0],
+            path_score_mm2=88.0, path_unstable=False, path_selection_mm2=85.0,
+            path_selection_trials_mm2=[85.0]))
+    assert path_gains.finalists(tmp_path) == []  # no path searched
+    fin, = path_gains.finalists(tmp_path, paths=False)  # 1_00 kept holding still: not one
+    assert fin == dict(still=100.0, offset=88.0, path=None, trained=70.0, kept=False,
+                       cuts="offset")  # better than still on the selection trials, not its offset
+    assert path_gains.REFUSED[fin["cuts"]] == " (refused: its offset)"
