@@ -1,0 +1,60 @@
+"""scripts/gate_accuracy.py cuts each SDRLT finalist's options on the evaluation trials: the
+option the search chose cuts exactly as the reproduction did, and its table ranks the rules
+by the options they pick."""
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from mdrlt import experiments
+from mdrlt.contours import load_contour
+from mdrlt.search import multipoint
+from tests.test_path_start import PROFILE, VARIED
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import gate_accuracy  # noqa: E402
+
+
+def test_each_option_is_cut_on_the_evaluation_trials_and_the_chosen_one_as_reproduced(
+        tmp_path, monkeypatch):
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_pathstart", replace(PROFILE, path_start=True))
+    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny_pathstart", 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(gate_accuracy, "Config", lambda: VARIED)  # the run's physics
+    out = tmp_path / "run"
+    experiments.reproduce([load_contour("H")], out, profile="tiny_pathstart", trials=2,
+                          workers=1, config=VARIED, quiet=True, methods=("sfp", "sdrlt"))
+    (name, cand), = gate_accuracy.finalist_jobs(out)  # 1 finalist
+    row = gate_accuracy.measure((str(out), name, str(cand)))
+    assert set(row["evaluation_mm2"]) <= set(gate_accuracy.OPTIONS)
+    assert all(len(v) == 2 for v in row["evaluation_mm2"].values())
+    assert row["matches_reproduction"] is True
+    assert row["gate"] in row["evaluation_mm2"]
+
+
+def _row(gate, scores, evals):
+    return dict(gate=gate, scores=scores, evaluation_mm2=evals)
+
+
+def test_the_table_counts_the_picks_that_were_best_and_those_worse_beyond_the_spread():
+    rows = [_row("base", dict(trained=(1.0, 5.0), base=(2.0, 4.0), still=(3.0, 6.0)),
+                 dict(trained=[10.0, 12.0], base=[8.0, 8.0], still=[20.0, 20.0])),
+            _row("trained", dict(trained=(1.0, 3.0), base=(None, None), still=(2.0, 4.0)),
+                 dict(trained=[10.0, 10.0], still=[5.0, 7.0]))]
+    assert gate_accuracy._best(rows[0], 0) == "trained" and gate_accuracy._best(rows[0], 1) == \
+        "base"
+    lines = {line.split(" | ")[0][2:]: line for line in gate_accuracy.summary(rows)[2:]}
+    assert "| 1 of 2 | 1 |" in lines["gate"]  # picked the best once; 10 vs 6 ± 1 once
+    assert "| 0 of 2 | 2 |" in lines["nominal"]  # 11 vs 8 ± 0, 10 vs 6 ± 1
+    assert "| 2 of 2 | 0 |" in lines["best (the evaluation trials)"]
+    assert lines["trained"].split(" | ")[1] == f"{(11.0 + 10.0) / 2:.2f}"
+
+
+def test_no_finalist_is_a_clear_error(tmp_path):
+    (tmp_path / "contours").mkdir()
+    with pytest.raises(SystemExit) as e:
+        sys.argv = ["gate_accuracy.py", str(tmp_path)]
+        gate_accuracy.cli(gate_accuracy.main)
+    assert e.value.code == 2
