@@ -46,13 +46,13 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
 #: stroke, so they never regrasp nor keep a pinch point of another stroke, and the stroke
 #: paths come after them (`reproduce --reuse` copies them and runs the evaluation phase, its
-#: stroke paths and the trials)
-#: (a search adds the start's scores to a trained finalist copied from a run without
-#: it, `search.jobs.with_path_start`)
+#: stroke paths and the trials; to a finalist copied from a run without the offset start, a
+#: search adds that start's scores, `search.jobs.with_path_start`)
 CANDIDATES_IGNORE = {"mdrlt1": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW
                      + _SINGLE,
                      "mdrlt2": REGRASP_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
                      # SDRLT's trained finalists, to which a search adds their path start
+                     # (`search.jobs.with_path_start`)
                      "sdrlt": IGNORES["sdrlt"] + ("profile.search.path_start",)}
 #: pinch-point candidates SFP and STP choose from: the default profile's (Berkeley: 30)
 DEFAULT_CANDIDATES = 30

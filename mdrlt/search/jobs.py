@@ -353,9 +353,8 @@ class LearnedController:
     `points_per_action` trajectory points of a stroke the stroke's policy observes and moves
     the gripper, exactly as in its environment; a stroke without a policy holds its pinch
     point still, or holds its base (`HoldBase`: its pull path or offset) where its task has
-    one. Actions are
-    the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled
-    (torch seeded by the episode's seed and trial)."""
+    one. Actions are the most likely ones (`registry.MOST_LIKELY_ACTION`) or sampled (torch
+    seeded by the episode's seed and trial)."""
 
     def __init__(self, tasks: list, policies: list, deterministic: bool = MOST_LIKELY_ACTION):
         self.configs, self.deterministic = tasks, deterministic
