@@ -11,7 +11,7 @@ the reproduction's SDRLT did: checked against its trials (`matches_reproduction`
 
 Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
 the mean over finalists of the evaluation mean of the option it picks, how often that is the
-best of the options, and how often it is worse than the best by more than the best's trial
+best of the options (ties count: a policy no iterate improved is its start), and how often it is worse than the best by more than the best's trial
 spread.
 
 Usage: python scripts/gate_accuracy.py runs/anchors_pathstart [--workers 2] [--out F.jsonl]
@@ -105,7 +105,7 @@ def summary(rows: list[dict]) -> list[str]:
             k, o = pick(r), _oracle(r)
             ev = r["evaluation_mm2"]
             means.append(np.mean(ev[k]))
-            best += k == o
+            best += np.mean(ev[k]) <= np.mean(ev[o])  # (a tie: the same cut, often)
             worse += np.mean(ev[k]) - np.mean(ev[o]) > np.std(ev[o])
         lines.append(f"| {rule} | {np.mean(means):.2f} | {best} of {len(rows)} | {worse} |")
     return lines

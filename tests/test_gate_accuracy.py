@@ -50,6 +50,8 @@ def test_the_table_counts_the_picks_that_were_best_and_those_worse_beyond_the_sp
     assert "| 0 of 2 | 2 |" in lines["nominal"]  # 11 vs 8 ± 0, 10 vs 6 ± 1
     assert "| 2 of 2 | 0 |" in lines["best (the evaluation trials)"]
     assert lines["trained"].split(" | ")[1] == f"{(11.0 + 10.0) / 2:.2f}"
+    rows[0]["evaluation_mm2"]["trained"] = [8.0, 8.0]  # a tie with its base: both are best
+    assert "| 2 of 2 |" in gate_accuracy.summary(rows[:1] * 2)[2]
 
 
 def test_no_finalist_is_a_clear_error(tmp_path):
