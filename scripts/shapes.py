@@ -111,15 +111,26 @@ def run_rows(paths: list[str], store: JsonLines, compute) -> list[dict]:
 def recorded_contour(record: dict, config):
     """The contour a run recorded (a contour's `settings.json` or a search's manifest:
     `contour`, `contour_points`, `closed`), refusing a record made with another physics
-    `config` than the one a script cuts with."""
+    `config` than the one a script cuts with. A record rounds the points to 1e-6 mm, which
+    can split a contour into other segments (a vertical edge gains extrema): where the
+    testbed contour or the anchor file of its name has these points, that exact contour."""
     import numpy as np
 
-    from mdrlt.contours import Contour
+    from mdrlt.contours import Contour, load_contour
     from mdrlt.errors import MdrltError
     if record["config"] != json.loads(json.dumps(config.to_dict())):
         raise MdrltError(f"{record['contour']} was run with other physics than this script "
                          "cuts with")
-    return Contour(record["contour"], np.array(record["contour_points"]), record["closed"])
+    points = np.array(record["contour_points"])
+    for source in (record["contour"], ANCHORS / f"{record['contour']}.npz"):
+        try:
+            c = load_contour(source)
+        except (MdrltError, OSError):
+            continue
+        if c.closed == record["closed"] and c.points.shape == points.shape and \
+                np.allclose(c.points, points, atol=1e-5):
+            return c
+    return Contour(record["contour"], points, record["closed"])
 
 
 def cli(main):

@@ -2,19 +2,23 @@
 option the search chose cuts exactly as the reproduction did, and its table ranks the rules
 by the options they pick."""
 
+import json
 import sys
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from mdrlt import experiments
+from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.search import multipoint
 from tests.test_path_start import PROFILE, VARIED
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 import gate_accuracy  # noqa: E402
+from shapes import recorded_contour  # noqa: E402
 
 
 def test_each_option_is_cut_on_the_evaluation_trials_and_the_chosen_one_as_reproduced(
@@ -60,3 +64,13 @@ def test_no_finalist_is_a_clear_error(tmp_path):
         sys.argv = ["gate_accuracy.py", str(tmp_path)]
         gate_accuracy.cli(gate_accuracy.main)
     assert e.value.code == 2
+
+
+def test_a_recorded_contour_is_the_exact_testbed_contour_its_rounded_points_name():
+    exact = load_contour("B")
+    record = dict(contour="B", closed=True, config=json.loads(json.dumps(Config().to_dict())),
+                  contour_points=np.round(exact.points, 6).tolist())
+    assert np.array_equal(recorded_contour(record, Config()).points, exact.points)
+    record["contour_points"][0][0] += 0.5  # not B's points: the recorded ones
+    got = recorded_contour(record, Config())
+    assert got.points[0][0] == record["contour_points"][0][0]
