@@ -33,9 +33,8 @@ from mdrlt.search.stroke_paths import FOLDER, Combination, search_stroke_path
 
 
 def start_of(search: Path, k: int, config: Config, contour=None):
-    """The contour (`contour`, or the one the manifest records: its points rounded to 1e-6 mm,
-    which can change a score's last digits), stroke k's stored search and the combination it
-    started from."""
+    """The contour (`contour`, or the one the manifest records: `shapes.recorded_contour`),
+    stroke k's stored search and the combination it started from."""
     manifest, sel = (finished(search / f) for f in ("manifest.json", "selection.json"))
     stored = finished(search / FOLDER / f"{k}.json")
     if manifest is None or sel is None or stored is None:
@@ -81,7 +80,8 @@ def main():
     ap.add_argument("search", type=Path, help="a refined multi-point search's folder")
     ap.add_argument("--stroke", type=int, default=1, help="which stroke (from 0; default 1)")
     ap.add_argument("--contour", help="the contour searched (a file or a testbed name; "
-                    "default: the manifest's points, rounded to 1e-6 mm)")
+                    "default: the testbed contour or anchor file the manifest's points name, "
+                    "else those points, rounded to 1e-6 mm)")
     args = ap.parse_args()
     contour = None if args.contour is None else load_contour(args.contour)
     print(json.dumps(replay(args.search, args.stroke, Config(), contour)))
