@@ -12,7 +12,7 @@ the reproduction's SDRLT did: checked against its trials (`matches_reproduction`
 Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
 the mean over finalists of the evaluation mean of the option it picks, how often that is the
 best of the options (ties count: a policy no iterate improved is its start), and how often it is worse than the best by more than the best's trial
-spread.
+spread; then how well SDRLT's final phase chose among the finalists so cut.
 
 Usage: python scripts/gate_accuracy.py runs/anchors_pathstart [--workers 2] [--out F.jsonl]
 """
@@ -111,6 +111,30 @@ def summary(rows: list[dict]) -> list[str]:
     return lines
 
 
+def final_phase(rows: list[dict]) -> str:
+    """SDRLT's final phase, per contour whose chosen finalist was measured: how often the
+    chosen finalist (cut with its gate's pick) is the best finalist so cut, and the mean
+    excess (mm²) over that best and over the best option of any finalist."""
+    by = {}
+    for r in rows:
+        by.setdefault(r["shape"].rsplit("/", 1)[0], []).append(r)
+    picked = lambda r: float(np.mean(r["evaluation_mm2"][r["gate"]]))  # noqa: E731
+    best, over, over_any = 0, [], []
+    for rs in by.values():
+        chosen = [r for r in rs if "matches_reproduction" in r]
+        if not chosen:
+            continue
+        top = min(map(picked, rs))
+        best += picked(chosen[0]) <= top
+        over.append(picked(chosen[0]) - top)
+        over_any.append(picked(chosen[0]) - min(float(np.mean(v)) for r in rs
+                                                for v in r["evaluation_mm2"].values()))
+    return (f"The final phase chose the best finalist (each cut with its gate's pick) on {best} "
+            f"of {len(over)} contours; the chosen one cut {np.mean(over):.2f} mm² above that "
+            f"best on average, and {np.mean(over_any):.2f} above the best option of any "
+            "finalist.") if over else "No contour's chosen finalist was measured."
+
+
 def _best(row: dict, which: int) -> str:
     """The option with the lowest stored score (0: nominal, 1: selection mean)."""
     scored = {k: v[which] for k, v in row["scores"].items()
@@ -141,7 +165,7 @@ def main():
             store.add(row)
             rows.append(row)
             print(json.dumps(row), flush=True)
-    print("\n".join(["", *summary(rows)]))
+    print("\n".join(["", *summary(rows), "", final_phase(rows)]))
     checked = [r["matches_reproduction"] for r in rows if "matches_reproduction" in r]
     print(f"\n{len(rows)} finalists; the chosen finalist's option cut as the reproduction did on "
           f"{sum(checked)} of {len(checked)} searches.")

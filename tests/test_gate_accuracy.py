@@ -74,3 +74,13 @@ def test_a_recorded_contour_is_the_exact_testbed_contour_its_rounded_points_name
     record["contour_points"][0][0] += 0.5  # not B's points: the recorded ones
     got = recorded_contour(record, Config())
     assert got.points[0][0] == record["contour_points"][0][0]
+
+
+def test_the_final_phase_is_measured_by_the_chosen_finalist_against_the_best_one():
+    a = dict(shape="run/H/0_00", gate="trained", matches_reproduction=True,
+             evaluation_mm2=dict(trained=[10.0], still=[9.0]))
+    b = dict(shape="run/H/0_01", gate="trained", evaluation_mm2=dict(trained=[8.0], still=[7.0]))
+    line = gate_accuracy.final_phase([a, b])
+    assert "on 0 of 1 contours" in line and "2.00 mm² above that best" in line
+    assert "3.00 above the best option" in line
+    assert "on 1 of 1" in gate_accuracy.final_phase([a])
