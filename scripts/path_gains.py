@@ -100,7 +100,7 @@ def main():
     if every[True]:
         _finalist_lines(rows[True], every[True])
     if every[False]:
-        _offset_lines(rows[False], every[False])
+        _finalist_lines(rows[False], every[False], paths=False)
     if refined:
         _stroke_lines(refined)
 
@@ -123,29 +123,24 @@ def _stroke_lines(refined: list):
           f"{ratio('refined_selection', 'selection'):.3f}.")
 
 
-def _finalist_lines(rows: list, every: list):
-    print("| contour | method | finalists: still / best offset / path / trained (mm², nominal) |")
+def _finalist_lines(rows: list, every: list, paths: bool = True):
+    """The finalists' table and its summary line: with a path (`paths`), or an offset only."""
+    kind = "finalists: still / best offset / path / trained" if paths else \
+        "offset finalists: still / offset / trained"
+    print(("" if paths else "\n") + f"| contour | method | {kind} (mm², nominal) |")
     print("| --- | --- | --- |")
     print("\n".join(rows))
     ratio = lambda k: float(np.median([f[k] / f["still"] for f in every]))  # noqa: E731
-    print(f"\n{len(every)} finalists; medians of the nominal score over holding still: best "
-          f"offset {ratio('offset'):.3f}, path {ratio('path'):.3f}, trained {ratio('trained'):.3f}; "
-          f"the residual policy cut better than its path on "
-          f"{sum(f['trained'] < f['path'] - 1e-9 for f in every)}, and the gate kept "
-          f"{sum(f['kept'] for f in every)}.")
-
-
-def _offset_lines(rows: list, every: list):
-    print("\n| contour | method | offset finalists: still / offset / trained (mm², nominal) |")
-    print("| --- | --- | --- |")
-    print("\n".join(rows))
-    ratio = lambda k: float(np.median([f[k] / f["still"] for f in every]))  # noqa: E731
-    print(f"\n{len(every)} multi-point finalists off holding still; medians of the nominal "
-          f"score over holding still: offset {ratio('offset'):.3f}, trained "
-          f"{ratio('trained'):.3f}; the residual policy cut better than its offset on "
-          f"{sum(f['trained'] < f['offset'] - 1e-9 for f in every)}; the gate kept "
-          f"{sum(f['kept'] for f in every)}, and refused, "
-          f"{sum(f['cuts'] == 'offset' for f in every)} hold their offset.")
+    medians = ", ".join(f"{'best offset' if paths and k == 'offset' else k} {ratio(k):.3f}"
+                        for k in _SCORES[paths][1:])
+    than = "path" if paths else "offset"
+    kept = sum(f["kept"] for f in every)
+    print(f"\n{len(every)} {'finalists' if paths else 'multi-point finalists off holding still'}"
+          f"; medians of the nominal score over holding still: {medians}; the residual policy "
+          f"cut better than its {than} on {sum(f['trained'] < f[than] - 1e-9 for f in every)}" +
+          (f", and the gate kept {kept}." if paths else
+           f"; the gate kept {kept}, and refused, "
+           f"{sum(f['cuts'] == 'offset' for f in every)} hold their offset."))
 
 
 if __name__ == "__main__":
