@@ -9,7 +9,8 @@ The evaluation trials never choose anything in a search (the selection trials ar
 here they only measure the choices. The finalist the search chose cuts its option exactly as
 the reproduction's SDRLT did: checked against its trials (`matches_reproduction`).
 
-Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
+With `--more-selection N`, the gate also decides with N more selection trials of each option
+(never an evaluation trial). Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
 the mean over finalists of the evaluation mean of the option it picks, how often that is the
 best of the options (ties count: a policy no iterate improved is its start), and how often it is worse than the best by more than the best's trial
 spread; then how well SDRLT's final phase chose among the finalists so cut.
@@ -30,6 +31,7 @@ from shapes import JsonLines, cli, recorded_contour
 from mdrlt.config import Config
 from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
+from mdrlt.registry import SELECTION_TRIAL0
 from mdrlt.rundir import finished
 from mdrlt.search.jobs import CandidateJob, HoldBase, candidate_score, cuts_with, gate_view
 from mdrlt.search.multipoint import _task, based, path_start_of
@@ -64,9 +66,10 @@ def options_of(trained: dict, held: dict, path_start: bool) -> dict:
     return dict(scores=scores, gate=gate)
 
 
-def measure(item: tuple[str, str, str]) -> dict:
-    """One finalist's row: its options' evaluation trials and its stored scores."""
-    folder, name, cand = item
+def measure(item: tuple[str, str, str, int]) -> dict:
+    """One finalist's row: its options' evaluation trials and its stored scores; with `more`
+    > 0, also the gate's pick with that many more selection trials of each option."""
+    folder, name, cand, more = item
     cand = Path(cand)
     search = cand.parent.parent
     manifest = json.loads((search / "manifest.json").read_text())
@@ -84,10 +87,28 @@ def measure(item: tuple[str, str, str]) -> dict:
     row = dict(shape=f"{Path(folder).name}/{name}/{cand.name}", contour=name,
                candidate=cand.name, evaluation_mm2=evals,
                **options_of(trained, held, path_start_of(search)))
+    if more:
+        row["more_selection"] = _with_more_trials(job, policies, evals, trained, held, more,
+                                                  path_start_of(search))
     if finished(search / "selection.json")["pinch_points"][0] == trained["pinch_mm"]:
         got = [r["symmetric_difference_mm2"] for r in chosen["trials"]]
         row["matches_reproduction"] = bool(np.allclose(evals[row["gate"]], got, atol=1e-3))
     return row
+
+
+def _with_more_trials(job, policies, options, trained: dict, held: dict, more: int,
+                      path_start: bool) -> dict:
+    """The stored scores and the gate's pick (`options_of`) with `more` selection trials of
+    each option after the stored ones (`SELECTION_TRIAL0` on, never an evaluation trial)."""
+    n = len(trained["selection_trials_mm2"])
+    extra = {k: [candidate_score(job, policies[k], job.task.config, SELECTION_TRIAL0 + n + t)[0]
+                 for t in range(more)] for k in options}
+    longer = dict(trained)
+    for key, k in (("", "trained"), ("untrained_", "still"), ("path_", "base")):
+        if f"{key}selection_trials_mm2" in trained and k in extra:
+            longer[f"{key}selection_trials_mm2"] = trained[f"{key}selection_trials_mm2"] + extra[k]
+            longer[f"{key}selection_mm2"] = float(np.mean(longer[f"{key}selection_trials_mm2"]))
+    return dict(trials=n + more, **options_of(longer, held, path_start))
 
 
 def summary(rows: list[dict]) -> list[str]:
@@ -97,6 +118,9 @@ def summary(rows: list[dict]) -> list[str]:
                  nominal=lambda r: _best(r, 0),
                  selection=lambda r: _best(r, 1),
                  trained=lambda r: "trained")
+    if rows and all("more_selection" in r for r in rows):
+        n = rows[0]["more_selection"]["trials"]
+        rules[f"gate, {n} selection trials"] = lambda r: r["more_selection"]["gate"]
     lines = ["| rule | mean evaluation score of its picks (mm²) | picks the best | worse than "
              "the best by more than its spread |", "| --- | --- | --- | --- |"]
     for rule, pick in {**rules, "best (the evaluation trials)": lambda r: _oracle(r)}.items():
@@ -152,11 +176,17 @@ def main():
     ap.add_argument("folders", nargs="+", type=Path)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", type=Path, help="JSON lines to resume from and append to")
+    ap.add_argument("--more-selection", type=int, default=0, metavar="N",
+                    help="also gate with N more selection trials of each option")
     args = ap.parse_args()
-    items = [(str(f), n, str(c)) for f in args.folders for n, c in finalist_jobs(f)]
+    if args.more_selection < 0:
+        raise MdrltError("--more-selection must be at least 0")
+    items = [(str(f), n, str(c), args.more_selection) for f in args.folders
+             for n, c in finalist_jobs(f)]
     if not items:
         raise MdrltError("no trained SDRLT finalist in " + ", ".join(map(str, args.folders)))
-    store = JsonLines(args.out, dict(options=OPTIONS))
+    store = JsonLines(args.out, dict(options=OPTIONS, **(
+        dict(more_selection=args.more_selection) if args.more_selection else {})))
     key = lambda i: f"{Path(i[0]).name}/{i[1]}/{Path(i[2]).name}"  # noqa: E731
     todo = [i for i in items if key(i) not in store.done]
     rows = [store.done[key(i)] for i in items if key(i) in store.done]

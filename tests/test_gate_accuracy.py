@@ -31,11 +31,15 @@ def test_each_option_is_cut_on_the_evaluation_trials_and_the_chosen_one_as_repro
     experiments.reproduce([load_contour("H")], out, profile="tiny_pathstart", trials=2,
                           workers=1, config=VARIED, quiet=True, methods=("sfp", "sdrlt"))
     (name, cand), = gate_accuracy.finalist_jobs(out)  # 1 finalist
-    row = gate_accuracy.measure((str(out), name, str(cand)))
+    row = gate_accuracy.measure((str(out), name, str(cand), 1))
     assert set(row["evaluation_mm2"]) <= set(gate_accuracy.OPTIONS)
     assert all(len(v) == 2 for v in row["evaluation_mm2"].values())
     assert row["matches_reproduction"] is True
     assert row["gate"] in row["evaluation_mm2"]
+    more = row["more_selection"]  # 2 stored selection trials and 1 more of each option
+    assert more["trials"] == 3 and more["gate"] in row["evaluation_mm2"]
+    assert more["scores"]["trained"][0] == row["scores"]["trained"][0]  # the same nominal
+    assert any("gate, 3 selection trials" in line for line in gate_accuracy.summary([row]))
 
 
 def _row(gate, scores, evals):
