@@ -1,21 +1,25 @@
 """How well SDRLT's gate chooses: each trained finalist of `mdrlt reproduce` folders' SDRLT
-searches cut on the reproduction's evaluation trials with every option its gate chooses among (its
-trained policy; its base, the searched path or offset held with no policy, where it moved off
-holding still; holding still), against what the gate chose (`jobs.cuts_with`, read as the
-search's profile reads it) and what simpler rules would have chosen from the same stored
-scores: the best nominal episode, the best mean of the selection trials, always the policy.
+searches cut on the reproduction's evaluation trials with every option its gate chooses
+among (its trained policy; its base, the searched path or offset held with no policy, where
+it moved off holding still; holding still), against what the gate chose (`jobs.cuts_with`,
+read as the search's profile reads it) and what simpler rules would have chosen from the
+same stored scores: the best nominal episode, the best mean of the selection trials, always
+the policy.
 
-The evaluation trials never choose anything in a search (the selection trials are disjoint);
-here they only measure the choices. The finalist the search chose cuts its option exactly as
-the reproduction's SDRLT did: checked against its trials (`matches_reproduction`).
-
+The evaluation trials never choose anything in a search (the selection trials are
+disjoint); here they only measure the choices. The finalist the search chose cuts its option
+exactly as the reproduction's SDRLT did: checked against its trials (`matches_reproduction`).
 With `--more-selection N`, the gate also decides with N more selection trials of each option
-(never an evaluation trial). Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
+(never an evaluation trial).
+
+Prints one JSON line per finalist (resumable with `--out`), then a markdown table per rule:
 the mean over finalists of the evaluation mean of the option it picks, how often that is the
-best of the options (ties count: a policy no iterate improved is its start), and how often it is worse than the best by more than the best's trial
-spread; then how well SDRLT's final phase chose among the finalists so cut.
+best of the options (ties count: a policy no iterate improved is its start), and how often
+it is worse than the best by more than the best's trial spread; then how well SDRLT's final
+phase chose among the finalists so cut.
 
 Usage: python scripts/gate_accuracy.py runs/anchors_pathstart [--workers 2] [--out F.jsonl]
+       [--more-selection 5]
 """
 
 from __future__ import annotations
