@@ -38,7 +38,7 @@ from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import SELECTION_TRIAL0
 from mdrlt.rundir import finished
 from mdrlt.search.jobs import CandidateJob, HoldBase, candidate_score, cuts_with, gate_view
-from mdrlt.search.multipoint import _task, based, path_start_of
+from mdrlt.search.multipoint import based, candidate_task, path_start_of
 from mdrlt.train import load_policy
 
 OPTIONS = ("trained", "base", "still")
@@ -80,7 +80,7 @@ def measure(item: tuple[str, str, str, int]) -> dict:
     config = Config()
     contour = recorded_contour(manifest, config)
     trained, held = finished(cand / "train" / "result.json"), finished(cand / "result.json")
-    task = based(_task(manifest, trained["pinch_mm"], None, config), trained)
+    task = based(candidate_task(manifest, trained["pinch_mm"], None, config), trained)
     job = CandidateJob(contour, task, None, str(cand), manifest["seed"], trained["index"])
     moved = bool(task.base_path_mm) or any(task.base_offset_mm)
     policies = dict(trained=load_policy(cand / "train" / "policy.zip"),

@@ -161,9 +161,10 @@ def mdrlt2_pin_test(contour: Contour, profile: str | SearchProfile, config: Conf
                       CuttingSim(nominal(config)))[1]
 
 
-def _task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0),
-          site_obs: bool | None = None, path=()) -> TensionTaskConfig:
-    """A candidate's task (`site_obs` None: observing the grasp site in a shared search)."""
+def candidate_task(manifest: dict, pinch, segment, config: Config, base=(0.0, 0.0),
+                   site_obs: bool | None = None, path=()) -> TensionTaskConfig:
+    """A candidate's task under a search's `manifest` (`site_obs` None: observing the grasp
+    site in a shared search)."""
     prof = manifest.get("profile", {})  # runs made before profiles carried the action model
     return TensionTaskConfig(pinch_mm=(float(pinch[0]), float(pinch[1])),
                              base_offset_mm=(float(base[0]), float(base[1])),
@@ -215,8 +216,8 @@ def run_search(contour: Contour, variant: str, out_dir,
     # holding still (finalists > 0), and only the best `finalists` of each stroke train
     ranked = shared is not None or prof.finalists > 0
     keys = [(k, i) for k, stroke in enumerate(manifest["candidates"]) for i in range(len(stroke))]
-    jobs = [CandidateJob(contour, _task(manifest, manifest["candidates"][k][i],
-                                        None if whole else k, nominal(config)),
+    jobs = [CandidateJob(contour, candidate_task(manifest, manifest["candidates"][k][i],
+                                                 None if whole else k, nominal(config)),
                          None if ranked else train, str(out / "candidates" / f"{k}_{i:02d}"),
                          seed, i, None if shared is None else str(out / SHARED_COPY))
             for k, i in keys]
@@ -452,7 +453,7 @@ def load_run(contour: Contour, run_dir, method: str, config: Config | None = Non
         (n if whole else 1)  # searches before base offsets held still around the pinch
     sites = sel.get("site_obs", [None] * len(sel["pinch_points"])) * (n if whole else 1)
     paths = sel.get("base_paths_mm", [[]] * len(sel["pinch_points"])) * (n if whole else 1)
-    tasks = [_task(man, p, None if whole else k, config, b, o, w)
+    tasks = [candidate_task(man, p, None if whole else k, config, b, o, w)
              for k, (p, b, o, w) in enumerate(zip(pinches, bases, sites, paths))]
     dirs = [None if d is None else run / d for d in (sel["policies"] * (n if whole else 1))]
     plan = CutPlan(tuple(man["order"]), man["reversed"], tuple(map(tuple, man["fixed_pins"])),
