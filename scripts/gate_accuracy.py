@@ -37,7 +37,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import SELECTION_TRIAL0
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import CandidateJob, HoldBase, candidate_score, cuts_with, gate_view
+from mdrlt.search.jobs import CandidateJob, HoldBase, candidate_score, still_start_pick
 from mdrlt.search.multipoint import based, candidate_task, path_start_of
 from mdrlt.train import load_policy
 
@@ -58,16 +58,12 @@ def finalist_jobs(folder: Path) -> list[tuple[str, Path]]:
 def options_of(trained: dict, held: dict, path_start: bool) -> dict:
     """A finalist's stored scores per option (nominal, selection mean; None: not scored) and
     the gate's choice among them."""
-    seen = gate_view(trained, path_start)
     base = "path_score_mm2" in trained
     scores = dict(trained=(trained["score_mm2"], trained.get("selection_mm2")),
                   base=(trained["path_score_mm2"], trained["path_selection_mm2"]) if base
                   else (None, None),
                   still=(held["score_mm2"], trained.get("untrained_selection_mm2")))
-    cuts = cuts_with(seen, held)
-    gate = "trained" if cuts == "trained" else "base" if cuts == "start" and seen is not trained \
-        else "still"
-    return dict(scores=scores, gate=gate)
+    return dict(scores=scores, gate=still_start_pick(trained, held, path_start))
 
 
 def measure(item: tuple[str, str, str, int]) -> dict:
@@ -76,6 +72,7 @@ def measure(item: tuple[str, str, str, int]) -> dict:
     folder, name, cand, more = item
     cand = Path(cand)
     search = cand.parent.parent
+    path_start = path_start_of(search)
     manifest = json.loads((search / "manifest.json").read_text())
     config = Config()
     contour = recorded_contour(manifest, config)
@@ -90,10 +87,10 @@ def measure(item: tuple[str, str, str, int]) -> dict:
              for k, p in policies.items() if k != "base" or moved}
     row = dict(shape=f"{Path(folder).name}/{name}/{cand.name}", contour=name,
                candidate=cand.name, evaluation_mm2=evals,
-               **options_of(trained, held, path_start_of(search)))
+               **options_of(trained, held, path_start))
     if more:
         row["more_selection"] = _with_more_trials(job, policies, evals, trained, held, more,
-                                                  path_start_of(search))
+                                                  path_start)
     if finished(search / "selection.json")["pinch_points"][0] == trained["pinch_mm"]:
         got = [r["symmetric_difference_mm2"] for r in chosen["trials"]]
         row["matches_reproduction"] = bool(np.allclose(evals[row["gate"]], got, atol=1e-3))

@@ -29,7 +29,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, search_path
 from mdrlt.registry import LABELS, LEARNED
 from mdrlt.rundir import finished
-from mdrlt.search.jobs import cuts_with, gate_view
+from mdrlt.search.jobs import still_start_pick
 from mdrlt.search.multipoint import path_start_of
 
 
@@ -48,10 +48,9 @@ def finalists(search: Path, paths: bool = True) -> list[dict]:
         if None in (held, trained, walk if paths else offsets) or \
                 not (paths or (walk is None and any(trained["base_offset_mm"]))):
             continue
-        seen = gate_view(trained, path_start)
-        cuts = cuts_with(seen, held)
-        if cuts == "start":  # a still start is holding still; a base start, the base
-            cuts = ("path" if paths else "offset") if seen is not trained else "still"
+        cuts = still_start_pick(trained, held, path_start)
+        if cuts == "base":
+            cuts = "path" if paths else "offset"
         offset = walk["scores_mm2"][0] if paths else \
             offsets["scores_mm2"][offsets["grid"].index(trained["base_offset_mm"])]
         out.append(dict(still=held["score_mm2"], offset=offset,  # (the path search's start)

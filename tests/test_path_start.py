@@ -152,3 +152,12 @@ def test_reproduce_reuses_every_method_but_sdrlt_and_sdrlt_its_trained_finalists
     assert "reused_from" not in res["sdrlt"] and res["sdrlt"]["candidates_from"] == str(old)
     fin = next(experiments.search_path(new, "H", "sdrlt").glob("candidates/*/train"))
     assert "path_score_mm2" in json.loads((fin / "result.json").read_text())
+
+
+def test_a_still_start_finalist_is_named_by_what_its_gate_cuts_with():
+    from mdrlt.search.jobs import still_start_pick
+    assert still_start_pick(RESULT, HELD, True) == "trained"  # 44 beats its path's 46
+    assert still_start_pick({**RESULT, "selection_mm2": 47.0}, HELD, True) == "base"
+    assert still_start_pick({**RESULT, "selection_mm2": 47.0}, HELD, False) == "trained"
+    assert still_start_pick({**RESULT, "selection_mm2": 51.0, "path_selection_mm2": 52.0},
+                            HELD, True) == "still"

@@ -320,6 +320,16 @@ def cuts_with(trained: dict, untrained: dict) -> str:
     return "start" if trained.get("untrained_selection_mm2", -np.inf) < still else "still"
 
 
+def still_start_pick(trained: dict, held: dict, path_start: bool) -> str:
+    """What a finalist trained from a still start (`held`: its candidate held still) cuts
+    with, as its search's gate read it (`gate_view` with `path_start`, `cuts_with`):
+    "trained", "base" (its path or offset, with no policy) or "still"."""
+    seen = gate_view(trained, path_start)
+    cuts = cuts_with(seen, held)
+    return "trained" if cuts == "trained" else \
+        "base" if cuts == "start" and seen is not trained else "still"
+
+
 def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tuple[float, bool]:
     """The candidate's score (mm²; its segment's, for a segment task, the strokes before it
     held still) with `policy` (None: holding still, whatever base its task has) on one
