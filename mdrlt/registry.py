@@ -34,12 +34,12 @@ BASELINE_DRAW = ("profile.baseline_candidates",)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
 #: ... and only the multi-point searches refine their combination with stroke paths, and
 #: start their finalists from their searched offsets (`SearchProfile.offset_start`)
-STROKE_PATH_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start")
-_SINGLE = PATH_SETTINGS + STROKE_PATH_SETTINGS
+MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start")
+_SINGLE = PATH_SETTINGS + MULTI_POINT_SETTINGS
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
               for m in ("sfp", "stp")},
-           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + STROKE_PATH_SETTINGS,
+           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + MULTI_POINT_SETTINGS,
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
