@@ -32,9 +32,11 @@ BASELINE_DRAW = ("profile.baseline_candidates",)
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
 #: from it (`SearchProfile.path_start`)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
-#: ... and only the multi-point searches refine their combination with stroke paths, and
-#: start their finalists from their searched offsets (`SearchProfile.offset_start`)
-MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start")
+#: ... and only the multi-point searches refine their combination with stroke paths (and
+#: residual pulls around them, `SearchProfile.stroke_residuals`), and start their finalists
+#: from their searched offsets (`SearchProfile.offset_start`)
+MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start",
+                        "profile.search.stroke_residuals")
 _SINGLE = PATH_SETTINGS + MULTI_POINT_SETTINGS
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
@@ -181,6 +183,12 @@ class SearchProfile:
     #: where it cuts the nominal episode and the `selection_trials` better
     #: (`search.stroke_paths`); None: no refinement
     stroke_paths: PathSearch | None = None
+    #: with `stroke_paths`: then each stroke that follows a kept path (no policy) trains a
+    #: residual pull around it on its own stroke's task, as an SDRLT finalist does around its
+    #: path (`iterations` x `batch` steps, still start, `keep`), kept only where the whole
+    #: contour then cuts the nominal episode and the `selection_trials` better
+    #: (`search.stroke_paths.train_residuals`)
+    stroke_residuals: bool = False
     #: multi-point searches: every stroke after the first may also keep the previous stroke's
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
     #: more option of the evaluation phase beside the `max_combinations` bound
@@ -199,7 +207,8 @@ class SearchProfile:
                                                  "base_path": None, "stroke_paths": None,
                                                  "base_search": "grid", "keep_pinch": False,
                                                  "choose_pins": False, "sdrlt_finalists": 0,
-                                                 "path_start": False, "offset_start": False}
+                                                 "path_start": False, "offset_start": False,
+                                                 "stroke_residuals": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -208,6 +217,8 @@ class SearchProfile:
                              "offset_mm > 0)")
         if self.path_start and not (self.base_path and self.selection_trials):
             raise ValueError("path_start needs a base_path search and selection trials")
+        if self.stroke_residuals and not self.stroke_paths:
+            raise ValueError("stroke_residuals needs stroke_paths")
         if self.offset_start and not (self.base_grid >= 2 and self.selection_trials):
             raise ValueError("offset_start needs a base offset search and selection trials")
 
@@ -345,6 +356,11 @@ PROFILES["pathstart"] = replace(PROFILES["refined"], path_start=True)
 #: holding still (`offset_start`), as an SDRLT finalist's is its path (docs/learning.md,
 #: "The offset start")
 PROFILES["basestart"] = replace(PROFILES["pathstart"], offset_start=True)
+#: "pathstart" where each multi-point stroke that follows a kept stroke path then learns a
+#: residual pull around it (`stroke_residuals`), as SDRLT's finalists learn one around their
+#: paths: under "pathstart" most strokes cut open loop (docs/learning.md, "Residuals around
+#: the stroke paths")
+PROFILES["pathresidual"] = replace(PROFILES["pathstart"], stroke_residuals=True)
 DEFAULT_PROFILE = "pathstart"
 
 
@@ -359,6 +375,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
                            pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
+                           pathresidual=30,
                            shared=30, trained=10, paper=30)
 
 
@@ -392,6 +409,12 @@ def method_cost(contour, method: str, trials: int, candidates: int,
             policies = scored = base = 0
         refine = 0 if method == "sdrlt" or not prof.stroke_paths else \
             n * (prof.stroke_paths.episodes() + prof.selection_trials) + prof.selection_trials
+        # a residual around each stroke's kept path (at most every stroke): trained (its
+        # stroke's nominal score counted with the policies), and the whole contour's nominal
+        # and selection cuts with it
+        residuals = n if method != "sdrlt" and prof.stroke_residuals else 0
+        policies += residuals
+        refine += residuals * (1 + prof.selection_trials)
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
                     episodes=scored + policies + combos + base + pin_test + refine + start)
     return cost

@@ -12,7 +12,10 @@ then the medians over all finalists of each score as a fraction of holding still
 offset finalists alike. Then one
 row per refined search (`selection.json`'s `stroke_paths`): the strokes kept, the nominal
 score and the selection trials' mean before the first stroke and after the last, and the
-median ratio after / before over the searches.
+median ratio after / before over the searches. Then, for a `pathresidual` search
+(`selection.json`'s `stroke_residuals`), one row per residual trained around a kept stroke
+path: the whole contour's nominal score and selection mean along the path and with the
+residual, and whether it was kept.
 
 Usage: python scripts/path_gains.py runs/anchors_paths [runs/testbed_paths ...]
 """
@@ -74,11 +77,17 @@ def stroke_paths(search: Path) -> dict | None:
                 refined_selection=last["selection_mm2"])
 
 
+def stroke_residuals(search: Path) -> list[dict]:
+    """A `pathresidual` search's residuals around its kept stroke paths (`selection.json`'s
+    records; none without)."""
+    return (finished(search / "selection.json") or {}).get("stroke_residuals", [])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folders", nargs="+", type=Path)
     args = ap.parse_args()
-    rows, every, refined = {True: [], False: []}, {True: [], False: []}, []
+    rows, every, refined, residuals = {True: [], False: []}, {True: [], False: []}, [], []
     for folder in args.folders:
         for name, res in sorted(finished_methods(folder).items()):
             for m in LEARNED:
@@ -93,6 +102,7 @@ def main():
                         if fins else []
                 if (r := stroke_paths(search_path(folder, name, m))) is not None:
                     refined.append((name, m, r))
+                residuals += [(name, m, r) for r in stroke_residuals(search_path(folder, name, m))]
     if not (every[True] or refined):
         raise MdrltError("no finished search with pull paths in " +
                          ", ".join(map(str, args.folders)))
@@ -102,6 +112,8 @@ def main():
         _finalist_lines(rows[False], every[False], paths=False)
     if refined:
         _stroke_lines(refined)
+    if residuals:
+        _residual_lines(residuals)
 
 
 #: a finalist's nominal scores in its row: with a path, and with an offset only
@@ -120,6 +132,24 @@ def _stroke_lines(refined: list):
           f"{sum(r['first_kept'] for *_, r in refined)} of {len(refined)}); medians of refined / "
           f"chosen: nominal {ratio('refined', 'nominal'):.3f}, selection trials "
           f"{ratio('refined_selection', 'selection'):.3f}.")
+
+
+def _residual_lines(residuals: list):
+    """One row per residual trained around a kept stroke path, and a summary line."""
+    print("\n| contour | method | stroke | nominal: path → residual | selection trials: path → "
+          "residual (mm²) | kept |\n| --- | --- | --- | --- | --- | --- |")
+    for name, m, r in residuals:
+        print(f"| {name} | {LABELS[m]} | {r['stroke'] + 1} | {r['before_nominal_mm2']:.1f} → "
+              f"{r['nominal_mm2']:.1f} | {r['before_selection_mm2']:.1f} → "
+              f"{r['selection_mm2']:.1f} | {'yes' if r['kept'] else 'no'} |")
+    rs = [r for *_, r in residuals]
+    ratio = lambda a, b: float(np.median([r[a] / r[b] for r in rs]))  # noqa: E731
+    print(f"\n{len(rs)} residuals around stroke paths; better than the path on the nominal "
+          f"episode {sum(r['nominal_mm2'] < r['before_nominal_mm2'] for r in rs)}, on the "
+          f"selection trials {sum(r['selection_mm2'] < r['before_selection_mm2'] for r in rs)}, "
+          f"kept {sum(r['kept'] for r in rs)}; medians of residual / path: nominal "
+          f"{ratio('nominal_mm2', 'before_nominal_mm2'):.3f}, selection trials "
+          f"{ratio('selection_mm2', 'before_selection_mm2'):.3f}.")
 
 
 def _finalist_lines(rows: list, every: list, paths: bool = True):

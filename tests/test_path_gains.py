@@ -79,3 +79,22 @@ def test_a_multi_point_finalist_off_holding_still_reads_its_offset_and_its_gate(
     assert fin == dict(still=100.0, offset=88.0, path=None, trained=70.0, kept=False,
                        cuts="offset")  # better than still on the selection trials, not its offset
     assert path_gains.REFUSED[fin["cuts"]] == " (refused: its offset)"
+
+
+def test_a_searchs_residuals_around_its_stroke_paths_are_tabled_and_counted(tmp_path, capsys):
+    rec = lambda k, kept, before, after: dict(  # noqa: E731
+        stroke=k, kept=kept, policy=f"stroke_paths/{k}_residual/policy.zip",
+        before_nominal_mm2=before, nominal_mm2=after, before_selection_mm2=before + 2,
+        selection_mm2=after + (1 if kept else 5), stroke_mm2=10.0)
+    recs = [rec(0, True, 100.0, 90.0), rec(1, False, 90.0, 88.0)]
+    _json(tmp_path / "selection.json", dict(stroke_residuals=recs))
+    assert path_gains.stroke_residuals(tmp_path) == recs
+    _json(tmp_path / "selection.json", dict(stroke_paths=[]))
+    assert path_gains.stroke_residuals(tmp_path) == []
+    path_gains._residual_lines([("H", "mdrlt1", r) for r in recs])
+    out = capsys.readouterr().out
+    assert "| H | MDRLT-1 | 1 | 100.0 → 90.0 | 102.0 → 91.0 | yes |" in out
+    assert "| H | MDRLT-1 | 2 | 90.0 → 88.0 | 92.0 → 93.0 | no |" in out
+    # both cut the nominal episode better, one the selection trials; one kept
+    assert "2 residuals around stroke paths; better than the path on the nominal episode 2, " \
+           "on the selection trials 1, kept 1" in out

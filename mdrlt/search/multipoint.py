@@ -45,7 +45,7 @@ from mdrlt.methods import MethodRun, choose_order, choose_pins
 from mdrlt.policies import sample_pinch_candidates
 from mdrlt.search import candidates as cands
 from mdrlt.search.executors import run_jobs
-from mdrlt.search.stroke_paths import Combination, refine
+from mdrlt.search.stroke_paths import Combination, refine, train_residuals
 from mdrlt.search.jobs import CandidateJob, ComboJob, cuts_with, evaluate_run, gate_view, \
     nominal, run_candidate, score_combination
 from mdrlt.sim.simulator import CuttingSim
@@ -267,9 +267,9 @@ def run_search(contour: Contour, variant: str, out_dir,
         best_score = combo_res[i_best]["symmetric_difference_mm2"]
         evaluated = len(combo_jobs)
         if prof.stroke_paths:
-            chosen, best_score, refined = _refine(contour, chosen, best_score,
-                                                  combo_res[i_best]["unstable"], prof, seed,
-                                                  config, out, quiet)
+            chosen, best_score, refined, residuals = _refine(
+                contour, chosen, best_score, combo_res[i_best]["unstable"], prof, train, seed,
+                config, out, quiet)
     selection = dict(
         variant=variant, contour=contour.name, segments=len(manifest["order"]),
         fixed_pins=manifest["fixed_pins"],
@@ -286,24 +286,33 @@ def run_search(contour: Contour, variant: str, out_dir,
         best_symmetric_difference_mm2=round(float(best_score), 3),
         **(dict(chosen_by=chosen_by) if whole else {}),
         **(dict(stroke_paths=refined) if not whole and prof.stroke_paths else {}),
+        **(dict(stroke_residuals=residuals) if not whole and prof.stroke_residuals else {}),
         resumed_candidates=sum(bool(r.get("resumed")) for r in results))
     write_json(out / "selection.json", selection)
     return selection
 
 
 def _refine(contour, chosen: list, score: float, unstable: bool, prof: SearchProfile,
-            seed: int, config: Config, out: Path, quiet: bool) -> tuple[list, float, list]:
+            train: TrainConfig, seed: int, config: Config, out: Path, quiet: bool
+            ) -> tuple[list, float, list, list]:
     """The final phase's stroke paths (`stroke_paths.refine`) for the chosen candidate jobs,
-    whose nominal cut scored `score` (mm²; an unstable one ranks behind every stable path):
-    the jobs with the paths kept (no policy where one is), the refined nominal score, each
-    stroke's record."""
+    whose nominal cut scored `score` (mm²; an unstable one ranks behind every stable path),
+    then, with the profile's `stroke_residuals`, residual pulls around the kept paths
+    (`stroke_paths.train_residuals`, trained by `train`): the jobs as they cut (a kept path
+    with no policy, or with its residual), the refined nominal score, each stroke's path
+    record and each residual's."""
     combo = Combination([j.task for j in chosen], [j.policy for j in chosen])
     combo, records = refine(contour, combo, ranking_score(score, unstable), prof.stroke_paths,
                             seed, config, prof.selection_trials, out, quiet)
-    chosen = [j if j.task == t else replace(j, task=t, train=None, init_policy=None)
-              for j, t in zip(chosen, combo.tasks)]
-    kept = [r["nominal_mm2"] for r in records if r["kept"]]
-    return chosen, (kept[-1] if kept else score), records
+    residuals = []
+    if prof.stroke_residuals:
+        combo, residuals = train_residuals(contour, combo, chosen, records, train, seed, config,
+                                           prof.selection_trials, out, quiet)
+    chosen = [j if (j.task, j.policy) == (t, p) else replace(
+        j, task=t, train=None, init_policy=None if p is None else str(p))
+        for j, t, p in zip(chosen, combo.tasks, combo.policy_dirs)]
+    kept = [r["nominal_mm2"] for r in records + residuals if r["kept"]]
+    return chosen, (kept[-1] if kept else score), records, residuals
 
 
 def _combination(per_stroke, pick) -> tuple[list, str]:

@@ -9,13 +9,20 @@ of its policy: `HoldBase`) on the whole contour's nominal cut, and keeps it only
 cuts both that episode and the mean of the selection trials better than the combination as
 it stands (trials `SELECTION_TRIAL0` on, never an evaluation trial).
 
+With the profile's `stroke_residuals`, each stroke that then follows a kept path with no
+policy trains a residual pull around it (`train_residuals`), as an SDRLT finalist learns one
+around its path, and keeps it by the same rule.
+
 Each stroke's search is kept in `stroke_paths/K.json` of the search's folder, with what it
-started from; rerunning resumes.
+started from, and its residual in `stroke_paths/K_residual/` (a training run) and
+`K_residual.json`; rerunning resumes.
 """
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -27,9 +34,10 @@ from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
 from mdrlt.episode import EpisodeResult
 from mdrlt.registry import SELECTION_TRIAL0, PathSearch, ranking_score
-from mdrlt.rundir import finished, write_json
-from mdrlt.search.jobs import combination_prefix, cross_entropy_path, cut_combination, \
-    load_policies
+from mdrlt.rundir import finished, record, write_json
+from mdrlt.search.jobs import CandidateJob, combination_prefix, cross_entropy_path, \
+    cut_combination, load_policies, run_candidate
+from mdrlt.train import TrainConfig
 
 FOLDER = "stroke_paths"  #: in a search's folder: one file per stroke
 
@@ -43,10 +51,15 @@ class Combination:
 
     def with_path(self, k: int, knots) -> Combination:
         """Stroke `k` following the pull path `knots` (mm) with no policy."""
-        tasks, dirs = list(self.tasks), list(self.policy_dirs)
+        tasks = list(self.tasks)
         tasks[k] = replace(tasks[k], base_path_mm=tuple((float(x), float(y)) for x, y in knots))
-        dirs[k] = None
-        return Combination(tasks, dirs)
+        return Combination(tasks, self.policy_dirs).with_policy(k, None)
+
+    def with_policy(self, k: int, policy) -> Combination:
+        """Stroke `k` cutting with `policy` (None: holding its base) around its base."""
+        dirs = list(self.policy_dirs)
+        dirs[k] = policy
+        return Combination(list(self.tasks), dirs)
 
     def record(self, root: Path) -> list[dict]:
         """Per stroke: its pinch point, base and policy (relative to `root`), as JSON."""
@@ -102,9 +115,7 @@ def refine(contour: Contour, combo: Combination, nominal_mm2: float, search: Pat
     now = None  # the combination's (nominal, selection) scores, cut where a search needs them
 
     def on_trials(c: Combination) -> float:
-        pols = load_policies(c.policy_dirs)
-        return float(np.mean([ranking_score(*_score(cut_combination(
-            contour, c.tasks, pols, seed, SELECTION_TRIAL0 + t, config))) for t in range(trials)]))
+        return on_selection_trials(contour, c, seed, config, trials)
 
     records = []
     for k in range(len(combo.tasks)):
@@ -124,9 +135,7 @@ def refine(contour: Contour, combo: Combination, nominal_mm2: float, search: Pat
             write_json(path, res)
         if res["kept"]:
             combo = combo.with_path(k, res["base_path_mm"])
-            now = (res["nominal_mm2"], res["selection_mm2"])
-        else:
-            now = (res["before_nominal_mm2"], res["before_selection_mm2"])
+        now = _after(res)
         records.append({a: res[a] for a in ("kept", "base_path_mm", "nominal_mm2",
                                             "before_nominal_mm2", "selection_mm2",
                                             "before_selection_mm2")})
@@ -135,6 +144,75 @@ def refine(contour: Contour, combo: Combination, nominal_mm2: float, search: Pat
                   f"{res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
                   f"{'kept' if res['kept'] else 'not kept'}", flush=True)
     return combo, records
+
+
+def on_selection_trials(contour: Contour, combo: Combination, seed: int, config: Config,
+                        trials: int) -> float:
+    """The mean ranking score (mm²) of `combo`'s whole-contour cuts of `trials` selection
+    trials of `config` (`SELECTION_TRIAL0` on)."""
+    pols = load_policies(combo.policy_dirs)
+    return float(np.mean([ranking_score(*_score(cut_combination(
+        contour, combo.tasks, pols, seed, SELECTION_TRIAL0 + t, config)))
+        for t in range(trials)]))
+
+
+def train_residuals(contour: Contour, combo: Combination, jobs: list[CandidateJob],
+                    records: list[dict], train: TrainConfig, seed: int, config: Config,
+                    trials: int, out_dir, quiet: bool = True
+                    ) -> tuple[Combination, list[dict]]:
+    """After `refine` (its `records` of `combo`, the refined combination, whose candidate
+    `jobs` per stroke train on their strokes' tasks): each stroke, in cutting order, that
+    follows a kept path with no policy trains a residual pull around the path on its own
+    stroke's task (`train`, from a still start: its untrained policy follows the path), kept
+    only where the whole contour then cuts its nominal episode and the mean of the
+    selection trials better than the combination as it stands, the rule of `refine`; the
+    combination and each such stroke's record (its stroke, policy, nominal and selection
+    scores with it, the combination's before, and whether it was kept)."""
+    out = Path(out_dir)
+    now = _after(records[-1]) if records else None
+    done = []
+    for k, job in enumerate(jobs):
+        if combo.policy_dirs[k] is not None or not combo.tasks[k].base_path_mm:
+            continue
+        path = out / FOLDER / f"{k}_residual.json"
+        mine = dict(train=json.loads(json.dumps(record(train))), selection_trials=trials,
+                    start=combo.record(out))
+        if (res := finished(path)) is None or any(res.get(a) != b for a, b in mine.items()):
+            run = replace(job, task=combo.tasks[k], train=train, init_policy=None,
+                          out_dir=str(out / FOLDER / f"{k}_residual"), selection_trials=0,
+                          base_grid=(), base_path=None, path_start=False, offset_start=False)
+            if res is not None:  # trained from another start: train again
+                shutil.rmtree(run.out_dir, ignore_errors=True)
+            stroke = run_candidate(run)
+            tried = combo.with_policy(k, run.policy)
+            r = cut_combination(contour, tried.tasks, load_policies(tried.policy_dirs), seed, 0,
+                                config.nominal())
+            res = dict(**mine, stroke=k, policy=os.path.relpath(run.policy, out),
+                       stroke_mm2=stroke["score_mm2"],
+                       nominal_mm2=ranking_score(*_score(r)), before_nominal_mm2=now[0],
+                       selection_mm2=on_selection_trials(contour, tried, seed, config, trials)
+                       if trials else None, before_selection_mm2=now[1])
+            res["kept"] = bool(res["nominal_mm2"] < now[0] and (
+                not trials or res["selection_mm2"] < now[1]))
+            write_json(path, res)
+        if res["kept"]:
+            combo = combo.with_policy(k, out / res["policy"])
+        now = _after(res)
+        done.append({a: res[a] for a in ("stroke", "kept", "policy", "stroke_mm2", "nominal_mm2",
+                                         "before_nominal_mm2", "selection_mm2",
+                                         "before_selection_mm2")})
+        if not quiet:
+            print(f"{contour.name}: stroke {k + 1}/{len(jobs)} residual "
+                  f"{res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
+                  f"{'kept' if res['kept'] else 'not kept'}", flush=True)
+    return combo, done
+
+
+def _after(res: dict) -> tuple[float, float | None]:
+    """The combination's (nominal, selection) scores after a stroke's record: its own where
+    it was kept, else those it started from."""
+    return (res["nominal_mm2"], res["selection_mm2"]) if res["kept"] else \
+        (res["before_nominal_mm2"], res["before_selection_mm2"])
 
 
 def _score(result) -> tuple[float, bool]:

@@ -1,0 +1,128 @@
+"""Residuals around the stroke paths (`SearchProfile.stroke_residuals`): after a multi-point
+search's stroke paths, each stroke that follows a kept path with no policy trains a residual
+pull around it, kept only where the whole contour then cuts the nominal episode and the
+selection trials better; the evaluation cuts with what was kept, the phase resumes without
+training again, and a profile that adds it reuses the trained candidates."""
+
+import json
+import shutil
+from dataclasses import replace
+
+import pytest
+
+from mdrlt import experiments
+from mdrlt.contours import load_contour
+from mdrlt.registry import PROFILES, method_cost
+from mdrlt.rundir import record
+from mdrlt.search import multipoint, stroke_paths
+from tests.test_learning import SMALL
+from tests.test_stroke_paths import PROFILE as REFINED, VARIED
+
+#: (its policies keep their last weights: a kept best checkpoint may be the start, the path)
+PROFILE = replace(REFINED, stroke_residuals=True, keep="last")
+
+
+@pytest.fixture(scope="module")
+def searched(tmp_path_factory):
+    """An MDRLT-1 search of H with residuals around its kept stroke paths."""
+    out = tmp_path_factory.mktemp("residuals") / "run"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
+        sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_residuals",
+                                    config=VARIED, workers=1, quiet=True)
+    return out, sel
+
+
+def test_each_kept_path_trains_a_residual_kept_only_where_the_contour_cuts_both_better(
+        searched):
+    out, sel = searched
+    paths, residuals = sel["stroke_paths"], sel["stroke_residuals"]
+    following = [k for k, r in enumerate(paths) if r["kept"]]
+    assert following and [r["stroke"] for r in residuals] == following
+    last = paths[-1]
+    before = (last["nominal_mm2"], last["selection_mm2"]) if last["kept"] else \
+        (last["before_nominal_mm2"], last["before_selection_mm2"])
+    for r in residuals:
+        k = r["stroke"]
+        assert (r["before_nominal_mm2"], r["before_selection_mm2"]) == before
+        assert r["kept"] == (r["nominal_mm2"] < before[0] and r["selection_mm2"] < before[1])
+        assert (out / r["policy"]).is_file() and r["policy"].startswith("stroke_paths/")
+        # a kept residual cuts around its stroke's path; refused, the stroke follows the path
+        assert sel["policies"][k] == (r["policy"] if r["kept"] else None)
+        assert sel["base_paths_mm"][k] == paths[k]["base_path_mm"]
+        if r["kept"]:
+            before = (r["nominal_mm2"], r["selection_mm2"])
+    assert sel["best_symmetric_difference_mm2"] == pytest.approx(before[0], abs=1e-3)
+
+
+def test_the_evaluation_cuts_with_what_was_kept(searched):
+    out, sel = searched
+    nominal = multipoint.cut_with_run(load_contour("H"), out, "mdrlt1", trials=1, seed=0,
+                                      config=VARIED.nominal())
+    assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(
+        sel["best_symmetric_difference_mm2"], abs=1e-3)
+
+
+def test_a_kept_residual_cuts_otherwise_than_its_path(searched, monkeypatch, tmp_path):
+    """Forced to keep the last residual (its gate's scores as they are), the nominal cut is
+    that residual's record, not its path's."""
+    out = tmp_path / "run"
+    shutil.copytree(searched[0], out)
+    f = out / "stroke_paths" / f"{searched[1]['stroke_residuals'][-1]['stroke']}_residual.json"
+    f.write_text(json.dumps({**json.loads(f.read_text()), "kept": True}))
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
+    monkeypatch.setattr(stroke_paths, "run_candidate", lambda *a: pytest.fail("trained again"))
+    sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_residuals",
+                                config=VARIED, workers=1, quiet=True)
+    last = sel["stroke_residuals"][-1]
+    assert sel["policies"][last["stroke"]] == last["policy"]
+    nominal = multipoint.cut_with_run(load_contour("H"), out, "mdrlt1", trials=1, seed=0,
+                                      config=VARIED.nominal())
+    assert nominal.trials[0].symmetric_difference_mm2 == pytest.approx(last["nominal_mm2"],
+                                                                       abs=1e-3)
+    assert last["nominal_mm2"] != last["before_nominal_mm2"]  # the residual moved the cut
+
+
+def test_the_phase_resumes_without_training_again(searched, monkeypatch, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(searched[0], out)
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
+    monkeypatch.setattr(stroke_paths, "run_candidate", lambda *a: pytest.fail("trained again"))
+    again = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_residuals",
+                                  config=VARIED, workers=1, quiet=True)
+    assert {**again, "resumed_candidates": 0} == {**searched[1], "resumed_candidates": 0}
+
+
+def test_the_profile_records_it_needs_stroke_paths_and_counts_its_policies():
+    assert "stroke_residuals" not in record(PROFILES["pathstart"])  # earlier runs resume
+    assert record(PROFILES["pathresidual"])["stroke_residuals"] is True
+    c = load_contour("H")  # 2 strokes
+    for m in ("mdrlt1", "mdrlt2"):
+        a, b = method_cost(c, m, 1, 0, "pathresidual"), method_cost(c, m, 1, 0, "pathstart")
+        assert a["policies"] - b["policies"] == 2
+        assert a["episodes"] - b["episodes"] == 2 * (2 + 5)
+        assert a["steps"] - b["steps"] == 2 * 10 * 500
+    assert method_cost(c, "sdrlt", 1, 0, "pathresidual") == \
+        method_cost(c, "sdrlt", 1, 0, "pathstart")
+    with pytest.raises(ValueError, match="stroke_paths"):
+        replace(PROFILE, stroke_paths=None)
+
+
+def test_a_profile_adding_it_reuses_the_other_methods_and_the_trained_candidates(
+        tmp_path, monkeypatch):
+    monkeypatch.setitem(multipoint.PROFILES, "tiny", replace(PROFILE, stroke_residuals=False))
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
+    for name in ("tiny", "tiny_residuals"):
+        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
+    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
+    old, new = tmp_path / "old", tmp_path / "new"
+    kw = dict(trials=1, workers=1, config=SMALL, quiet=True, methods=("sfp", "mdrlt1"))
+    experiments.reproduce([load_contour("H")], old, profile="tiny", **kw)
+    experiments.reproduce([load_contour("H")], new, profile="tiny_residuals", reuse=[old], **kw)
+    res = {m: json.loads(experiments.method_path(new, "H", m).read_text())
+           for m in kw["methods"]}
+    assert res["sfp"]["reused_from"] == str(old)
+    assert "reused_from" not in res["mdrlt1"] and res["mdrlt1"]["candidates_from"] == str(old)
+    sel = json.loads((experiments.search_path(new, "H", "mdrlt1") / "selection.json")
+                     .read_text())
+    assert "stroke_residuals" in sel
