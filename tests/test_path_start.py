@@ -18,6 +18,7 @@ from mdrlt.search import jobs, multipoint
 from mdrlt.search.jobs import CandidateJob, cuts_with, gate_view
 from mdrlt.train import TrainConfig
 from tests.test_learning import LINE, SMALL, TARGETS
+from tests.test_stroke_paths import reproduce_reusing
 
 TINY = PathSearch(knots=2, rounds=1, samples=3, elite=2, std_mm=1.0)
 PATH = [[1.0, 0.0], [2.0, -1.0]]
@@ -136,18 +137,10 @@ def test_reproduce_reuses_every_method_but_sdrlt_and_sdrlt_its_trained_finalists
     from mdrlt.registry import IGNORES
     assert all("profile.search.path_start" in IGNORES[m] for m in ("ntb", "sfp", "mdrlt1",
                                                                    "mdrlt2"))
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_paths", PROFILE)
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_pathstart", replace(PROFILE, path_start=True))
-    for name in ("tiny_paths", "tiny_pathstart"):
-        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
-    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
-    old, new = tmp_path / "old", tmp_path / "new"
-    kw = dict(trials=1, workers=1, config=VARIED, quiet=True, methods=("sfp", "sdrlt"))
-    experiments.reproduce([load_contour("H")], old, profile="tiny_paths", **kw)
-    monkeypatch.setattr(jobs, "train_policy", lambda *a, **k: pytest.fail("trained again"))
-    experiments.reproduce([load_contour("H")], new, profile="tiny_pathstart", reuse=[old], **kw)
-    res = {m: json.loads(experiments.method_path(new, "H", m).read_text())
-           for m in kw["methods"]}
+    old, new, res = reproduce_reusing(
+        tmp_path, monkeypatch, PROFILE, replace(PROFILE, path_start=True), ("sfp", "sdrlt"),
+        VARIED, lambda: monkeypatch.setattr(jobs, "train_policy",
+                                            lambda *a, **k: pytest.fail("trained again")))
     assert res["sfp"]["reused_from"] == str(old)
     assert "reused_from" not in res["sdrlt"] and res["sdrlt"]["candidates_from"] == str(old)
     fin = next(experiments.search_path(new, "H", "sdrlt").glob("candidates/*/train"))

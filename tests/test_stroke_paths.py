@@ -151,19 +151,27 @@ def test_the_profile_records_the_phase_needs_target_offsets_and_counts_its_episo
         replace(PROFILE, discrete=True)
 
 
-def test_every_method_but_the_multi_point_ones_is_reused_and_their_candidates_are(
-        tmp_path, monkeypatch):
-    monkeypatch.setitem(multipoint.PROFILES, "tiny", replace(PROFILE, stroke_paths=None))
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_refined", PROFILE)
-    for name in ("tiny", "tiny_refined"):
+def reproduce_reusing(tmp_path, monkeypatch, old: SearchProfile, new: SearchProfile, methods,
+                      config=SMALL, between=lambda: None) -> tuple[Path, Path, dict]:
+    """H reproduced (1 trial, 1 worker, 2 baseline candidates) with the profile `old`, then,
+    after `between()`, with `new` reusing that folder: both folders and `new`'s result per
+    method."""
+    for name, prof in (("tiny_old", old), ("tiny_new", new)):
+        monkeypatch.setitem(multipoint.PROFILES, name, prof)
         monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
-    old, new = tmp_path / "old", tmp_path / "new"
-    kw = dict(trials=1, workers=1, config=SMALL, quiet=True, methods=("sfp", "sdrlt", "mdrlt1"))
-    experiments.reproduce([load_contour("H")], old, profile="tiny", **kw)
-    experiments.reproduce([load_contour("H")], new, profile="tiny_refined", reuse=[old], **kw)
-    res = {m: json.loads(experiments.method_path(new, "H", m).read_text())
-           for m in kw["methods"]}
+    a, b = tmp_path / "old", tmp_path / "new"
+    kw = dict(trials=1, workers=1, config=config, quiet=True, methods=tuple(methods))
+    experiments.reproduce([load_contour("H")], a, profile="tiny_old", **kw)
+    between()
+    experiments.reproduce([load_contour("H")], b, profile="tiny_new", reuse=[a], **kw)
+    return a, b, {m: json.loads(experiments.method_path(b, "H", m).read_text()) for m in methods}
+
+
+def test_every_method_but_the_multi_point_ones_is_reused_and_their_candidates_are(
+        tmp_path, monkeypatch):
+    old, new, res = reproduce_reusing(tmp_path, monkeypatch, replace(PROFILE, stroke_paths=None),
+                                      PROFILE, ("sfp", "sdrlt", "mdrlt1"))
     assert res["sfp"]["reused_from"] == res["sdrlt"]["reused_from"] == str(old)
     assert "reused_from" not in res["mdrlt1"] and res["mdrlt1"]["candidates_from"] == str(old)
     assert (experiments.search_path(new, "H", "mdrlt1") / "stroke_paths" / "0.json").is_file()

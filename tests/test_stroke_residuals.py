@@ -15,8 +15,7 @@ from mdrlt.contours import load_contour
 from mdrlt.registry import PROFILES, method_cost
 from mdrlt.rundir import record
 from mdrlt.search import multipoint, stroke_paths
-from tests.test_learning import SMALL
-from tests.test_stroke_paths import PROFILE as REFINED, VARIED
+from tests.test_stroke_paths import PROFILE as REFINED, VARIED, reproduce_reusing
 
 #: (its policies keep their last weights: a kept best checkpoint may be the start, the path)
 PROFILE = replace(REFINED, stroke_residuals=True, keep="last")
@@ -110,17 +109,9 @@ def test_the_profile_records_it_needs_stroke_paths_and_counts_its_policies():
 
 def test_a_profile_adding_it_reuses_the_other_methods_and_the_trained_candidates(
         tmp_path, monkeypatch):
-    monkeypatch.setitem(multipoint.PROFILES, "tiny", replace(PROFILE, stroke_residuals=False))
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
-    for name in ("tiny", "tiny_residuals"):
-        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
-    monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
-    old, new = tmp_path / "old", tmp_path / "new"
-    kw = dict(trials=1, workers=1, config=SMALL, quiet=True, methods=("sfp", "mdrlt1"))
-    experiments.reproduce([load_contour("H")], old, profile="tiny", **kw)
-    experiments.reproduce([load_contour("H")], new, profile="tiny_residuals", reuse=[old], **kw)
-    res = {m: json.loads(experiments.method_path(new, "H", m).read_text())
-           for m in kw["methods"]}
+    old, new, res = reproduce_reusing(tmp_path, monkeypatch,
+                                      replace(PROFILE, stroke_residuals=False), PROFILE,
+                                      ("sfp", "mdrlt1"))
     assert res["sfp"]["reused_from"] == str(old)
     assert "reused_from" not in res["mdrlt1"] and res["mdrlt1"]["candidates_from"] == str(old)
     sel = json.loads((experiments.search_path(new, "H", "mdrlt1") / "selection.json")

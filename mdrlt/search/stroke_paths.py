@@ -136,13 +136,8 @@ def refine(contour: Contour, combo: Combination, nominal_mm2: float, search: Pat
         if res["kept"]:
             combo = combo.with_path(k, res["base_path_mm"])
         now = _after(res)
-        records.append({a: res[a] for a in ("kept", "base_path_mm", "nominal_mm2",
-                                            "before_nominal_mm2", "selection_mm2",
-                                            "before_selection_mm2")})
-        if not quiet:
-            print(f"{contour.name}: stroke {k + 1}/{len(combo.tasks)} path "
-                  f"{res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
-                  f"{'kept' if res['kept'] else 'not kept'}", flush=True)
+        records.append(_reported(res, ("base_path_mm",), f"{contour.name}: stroke {k + 1}/"
+                                 f"{len(combo.tasks)} path", quiet))
     return combo, records
 
 
@@ -198,14 +193,19 @@ def train_residuals(contour: Contour, combo: Combination, jobs: list[CandidateJo
         if res["kept"]:
             combo = combo.with_policy(k, out / res["policy"])
         now = _after(res)
-        done.append({a: res[a] for a in ("stroke", "kept", "policy", "stroke_mm2", "nominal_mm2",
-                                         "before_nominal_mm2", "selection_mm2",
-                                         "before_selection_mm2")})
-        if not quiet:
-            print(f"{contour.name}: stroke {k + 1}/{len(jobs)} residual "
-                  f"{res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
-                  f"{'kept' if res['kept'] else 'not kept'}", flush=True)
+        done.append(_reported(res, ("stroke", "policy", "stroke_mm2"),
+                              f"{contour.name}: stroke {k + 1}/{len(jobs)} residual", quiet))
     return combo, done
+
+
+def _reported(res: dict, keys: tuple, what: str, quiet: bool) -> dict:
+    """A stroke's record as the selection keeps it (`keys` and the gate's), printed as
+    `what` unless `quiet`."""
+    if not quiet:
+        print(f"{what} {res['before_nominal_mm2']:.1f} -> {res['nominal_mm2']:.1f} mm² nominal, "
+              f"{'kept' if res['kept'] else 'not kept'}", flush=True)
+    return {a: res[a] for a in ("kept", *keys, "nominal_mm2", "before_nominal_mm2",
+                                "selection_mm2", "before_selection_mm2")}
 
 
 def _after(res: dict) -> tuple[float, float | None]:
