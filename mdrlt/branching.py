@@ -17,8 +17,13 @@ in Python), and a regrasp needs kinematic pinch holds.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import os
+import pickle
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -109,6 +114,30 @@ def restore(ep: Episode, snap: Snapshot):
     ep._material[:snap.stroke] = [list(s) for s in snap.material]
     ep.cut_log = list(snap.cut_log)
     ep.last_step_error_mm = None if snap.last_step_error is None else snap.last_step_error.copy()
+
+
+def save_snapshot(snap: Snapshot, path) -> Path:
+    """Write `snap` to `path` atomically (pickle; a run directory's own file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "wb") as f:
+        pickle.dump(snap, f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, path)
+    return path
+
+
+def load_snapshot(path) -> Snapshot:
+    """The snapshot `save_snapshot` wrote to `path` (read once per process while the file
+    stays the same)."""
+    st = os.stat(path)
+    return _load_snapshot(str(path), st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_snapshot(path: str, mtime_ns: int, size: int) -> Snapshot:
+    with open(path, "rb") as f:
+        return pickle.load(f)
 
 
 def _prefix_key(ep: Episode, until: int) -> tuple:

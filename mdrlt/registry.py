@@ -36,7 +36,7 @@ PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
 #: residual pulls around them, `SearchProfile.stroke_residuals`), and start their finalists
 #: from their searched offsets (`SearchProfile.offset_start`)
 MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start",
-                        "profile.search.stroke_residuals")
+                        "profile.search.stroke_residuals", "profile.search.residual_prefix")
 _SINGLE = PATH_SETTINGS + MULTI_POINT_SETTINGS
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
@@ -189,6 +189,10 @@ class SearchProfile:
     #: contour then cuts the nominal episode and the `selection_trials` better
     #: (`search.stroke_paths.train_residuals`)
     stroke_residuals: bool = False
+    #: with `stroke_residuals`: a later stroke's residual trains on its episode continuing
+    #: the strokes before it as the combination cut them on the nominal sheet (a snapshot,
+    #: `TensionTaskConfig.prefix_file`), not those strokes held still at its own pinch point
+    residual_prefix: bool = False
     #: multi-point searches: every stroke after the first may also keep the previous stroke's
     #: pinch point (no regrasp; the gripper stays where that stroke left it, no policy), one
     #: more option of the evaluation phase beside the `max_combinations` bound
@@ -208,7 +212,8 @@ class SearchProfile:
                                                  "base_search": "grid", "keep_pinch": False,
                                                  "choose_pins": False, "sdrlt_finalists": 0,
                                                  "path_start": False, "offset_start": False,
-                                                 "stroke_residuals": False}
+                                                 "stroke_residuals": False,
+                                                 "residual_prefix": False}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -219,6 +224,8 @@ class SearchProfile:
             raise ValueError("path_start needs a base_path search and selection trials")
         if self.stroke_residuals and not self.stroke_paths:
             raise ValueError("stroke_residuals needs stroke_paths")
+        if self.residual_prefix and not self.stroke_residuals:
+            raise ValueError("residual_prefix needs stroke_residuals")
         if self.offset_start and not (self.base_grid >= 2 and self.selection_trials):
             raise ValueError("offset_start needs a base offset search and selection trials")
 
@@ -361,6 +368,11 @@ PROFILES["basestart"] = replace(PROFILES["pathstart"], offset_start=True)
 #: paths: under "pathstart" most strokes cut open loop (docs/learning.md, "Residuals around
 #: the stroke paths")
 PROFILES["pathresidual"] = replace(PROFILES["pathstart"], stroke_residuals=True)
+#: "pathresidual" where a later stroke's residual trains on the combination's own strokes
+#: before it (`residual_prefix`): with "pathresidual" it trains after those strokes held
+#: still at its pinch point, and its pull did not carry over to the whole contour
+#: (docs/learning.md, "Residuals around the stroke paths")
+PROFILES["prefixresidual"] = replace(PROFILES["pathresidual"], residual_prefix=True)
 DEFAULT_PROFILE = "pathstart"
 
 
@@ -375,7 +387,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
                            pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
-                           pathresidual=30,
+                           pathresidual=30, prefixresidual=30,
                            shared=30, trained=10, paper=30)
 
 
@@ -411,10 +423,11 @@ def method_cost(contour, method: str, trials: int, candidates: int,
             n * (prof.stroke_paths.episodes() + prof.selection_trials) + prof.selection_trials
         # a residual around each stroke's kept path (at most every stroke): trained (its
         # stroke's nominal score counted with the policies), and the whole contour's nominal
-        # and selection cuts with it
+        # and selection cuts with it; a later stroke's prefix cut once (`residual_prefix`)
         residuals = n if method != "sdrlt" and prof.stroke_residuals else 0
         policies += residuals
-        refine += residuals * (1 + prof.selection_trials)
+        refine += residuals * (1 + prof.selection_trials) + \
+            (residuals - 1 if residuals and prof.residual_prefix else 0)
         cost.update(policies=policies, steps=policies * prof.iterations * prof.batch,
                     episodes=scored + policies + combos + base + pin_test + refine + start)
     return cost

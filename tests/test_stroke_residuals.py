@@ -7,14 +7,19 @@ training again, and a profile that adds it reuses the trained candidates."""
 import json
 import shutil
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 from mdrlt import experiments
 from mdrlt.contours import load_contour
+from mdrlt.envs.suite import TensionTask
+from mdrlt.errors import MdrltError
 from mdrlt.registry import PROFILES, method_cost
 from mdrlt.rundir import record
-from mdrlt.search import multipoint, stroke_paths
+from mdrlt.search import jobs, multipoint, stroke_paths
+from mdrlt.search.jobs import HoldBase
+from tests.test_learning import SMALL, TARGETS
 from tests.test_stroke_paths import PROFILE as REFINED, VARIED, reproduce_reusing
 
 #: (its policies keep their last weights: a kept best checkpoint may be the start, the path)
@@ -101,6 +106,7 @@ def test_the_profile_records_it_needs_stroke_paths_and_counts_its_policies():
         assert a["policies"] - b["policies"] == 2
         assert a["episodes"] - b["episodes"] == 2 * (2 + 5)
         assert a["steps"] - b["steps"] == 2 * 10 * 500
+        assert method_cost(c, m, 1, 0, "prefixresidual")["episodes"] == a["episodes"] + 1
     assert method_cost(c, "sdrlt", 1, 0, "pathresidual") == \
         method_cost(c, "sdrlt", 1, 0, "pathstart")
     with pytest.raises(ValueError, match="stroke_paths"):
@@ -117,3 +123,51 @@ def test_a_profile_adding_it_reuses_the_other_methods_and_the_trained_candidates
     sel = json.loads((experiments.search_path(new, "H", "mdrlt1") / "selection.json")
                      .read_text())
     assert "stroke_residuals" in sel
+
+
+def _stroke_score(contour, tasks, policies, k: int, config) -> float:
+    """Stroke `k`'s share of a combination's nominal cut (mm²)."""
+    ep, tasks = jobs._combination_episode(contour, tasks, 0, 0, config)
+    jobs.run_policies(ep, tasks, policies, until=k)
+    return ep.partial_symmetric_difference_mm2(k + 1) - ep.partial_symmetric_difference_mm2(k)
+
+
+def test_a_prefix_task_continues_the_combinations_strokes_before_it_bit_for_bit(tmp_path):
+    c = load_contour("H")
+    task = replace(TARGETS, config=SMALL.nominal())
+    tasks = [replace(task, pinch_mm=(60.0, 50.0), segment=0,
+                     base_path_mm=((0.0, 0.0), (0.0, -4.0))),
+             replace(task, pinch_mm=(40.0, 55.0), segment=1)]
+    combo = stroke_paths.Combination(tasks, [None, None])
+    prefixed = stroke_paths.residual_task(c, combo, 1, 0, SMALL, tmp_path / "prefix.pkl")
+    assert prefixed.prefix_pinches_mm == ((60.0, 50.0),)
+    assert Path(prefixed.prefix_file).is_file()
+    whole = _stroke_score(c, tasks, [None, None], 1, SMALL.nominal())
+    job = jobs.CandidateJob(c, prefixed, None, str(tmp_path), 0, 0)
+    assert jobs.candidate_score(job, HoldBase(), SMALL.nominal(), 0)[0] == whole
+    # held still at its own pinch point, the strokes before it cut otherwise
+    assert jobs.candidate_score(replace(job, task=tasks[1]), HoldBase(), SMALL.nominal(),
+                                0)[0] != whole
+    # the environment's episode starts where the combination's stroke starts
+    env = TensionTask(c, prefixed)
+    physics = env.make_physics()
+    env.initialize_episode(physics)
+    assert (physics.episode.stroke, len(physics.episode.cut_log)) == (1, len(
+        jobs.combination_prefix(c, tasks, [None, None], 0, 0, SMALL.nominal(), 1).cut_log))
+    with pytest.raises(MdrltError, match="nominal"):  # a snapshot of the nominal sheet only
+        jobs.candidate_score(job, HoldBase(), VARIED, 1)
+
+
+def test_with_the_prefix_a_later_strokes_residual_trains_on_it(tmp_path, monkeypatch):
+    monkeypatch.setitem(multipoint.PROFILES, "tiny_prefix", replace(PROFILE, residual_prefix=True))
+    out = tmp_path / "run"
+    sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_prefix", config=VARIED,
+                                workers=1, quiet=True)
+    assert any(r["stroke"] > 0 for r in sel["stroke_residuals"])
+    for r in sel["stroke_residuals"]:
+        k = r["stroke"]
+        meta = json.loads((out / "stroke_paths" / f"{k}_residual" / "config.json").read_text())
+        assert bool(meta["task"].get("prefix_file")) == (k > 0)
+        assert (out / "stroke_paths" / stroke_paths.PREFIX.format(k)).is_file() == (k > 0)
+    with pytest.raises(ValueError, match="stroke_residuals"):
+        replace(REFINED, residual_prefix=True)

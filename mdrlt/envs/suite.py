@@ -25,8 +25,9 @@ MDP (one agent step consumes `points_per_action` trajectory points, Berkeley: 2)
   `reward="final"` is the seed's instead: 0 on every step and minus the score on the last,
   the same return.
 - an episode is one segment (`segment=k`, the earlier ones cut first without tension, or
-  restored from `mdrlt.branching.PREFIXES` where they were cut before) or the whole contour
-  (`segment=None`); discount 1.
+  restored from `mdrlt.branching.PREFIXES` where they were cut before, or, with a
+  `prefix_file`, restored from a snapshot of them as some combination cut them) or the whole
+  contour (`segment=None`); discount 1.
 """
 
 from __future__ import annotations
@@ -43,12 +44,12 @@ from dm_control.suite import base
 from dm_control.utils import containers
 from dm_env import specs
 
-from mdrlt.branching import cut_prefix
+from mdrlt.branching import cut_prefix, load_snapshot, restore
 from mdrlt.config import Config
-from mdrlt.contours import Contour, load_contour, testbed_names
-from mdrlt.episode import Episode
+from mdrlt.contours import Contour, load_contour, split_segments, testbed_names
+from mdrlt.episode import CutPlan, Episode
 from mdrlt.errors import MdrltError
-from mdrlt.plan import make_plan
+from mdrlt.plan import default_pinch, make_plan
 from mdrlt.registry import REWARDS
 from mdrlt.sim.simulator import CuttingSim
 
@@ -97,9 +98,41 @@ class TensionTaskConfig:
     #: score on the last step, 0 before); both return minus the episode's score
     reward: str = "dense"
     config: Config = field(default_factory=Config)
+    #: a segment task only: the pinch points (mm) of the strokes before its segment, each
+    #: stroke regrasping at its own (); () holds `pinch_mm` for them too
+    prefix_pinches_mm: tuple[tuple[float, float], ...] = ()
+    #: a segment task on the nominal sheet only: a snapshot (`branching.save_snapshot`) of
+    #: its episode cut up to its segment, by the strokes before it as a combination cut them
+    #: (with `prefix_pinches_mm`), restored at every reset instead of cutting them held still
+    prefix_file: str = ""
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_offset_mm": (0.0, 0.0),
-                                                 "base_path_mm": (), "reward": "dense"}
+                                                 "base_path_mm": (), "reward": "dense",
+                                                 "prefix_pinches_mm": (), "prefix_file": ""}
+
+
+def task_plan(contour: Contour, cfg: TensionTaskConfig, pinch_points=None) -> CutPlan:
+    """The cutting plan of `cfg`'s episodes: its pinch point for every stroke, but those of
+    its `prefix_pinches_mm` for the strokes before them (or `pinch_points`, one per stroke)."""
+    if pinch_points is None and cfg.prefix_pinches_mm:
+        n_seg = len(split_segments(contour))
+        pinch = cfg.pinch_mm if cfg.pinch_mm is not None else default_pinch(contour)
+        pinch_points = [*cfg.prefix_pinches_mm, *[pinch] * (n_seg - len(cfg.prefix_pinches_mm))]
+    return make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm,
+                     pinch_points)
+
+
+def cut_before_segment(episode: Episode, cfg: TensionTaskConfig, stroke: int):
+    """Cut a freshly reset `episode` of `cfg` up to `stroke`: restored from its task's
+    `prefix_file` where it has one (the nominal sheet only), else held still
+    (`branching.cut_prefix`)."""
+    if not (cfg.prefix_file and stroke > 0):
+        cut_prefix(episode, stroke)
+        return
+    if episode.config.variation != episode.config.nominal().variation:
+        raise MdrltError("a task's prefix_file holds a nominal episode; it cannot start a "
+                         "varied one")
+    restore(episode, load_snapshot(cfg.prefix_file))
 
 
 class Physics(engine.Physics):
@@ -149,7 +182,7 @@ class TensionTask(base.Task):
             raise MdrltError(f"offset_frame {cfg.offset_frame!r}: choose sheet or blade")
         if cfg.reward not in REWARDS:
             raise MdrltError(f"reward {cfg.reward!r}: choose from {', '.join(REWARDS)}")
-        self.plan = make_plan(contour, cfg.pinch_mm, cfg.order, cfg.reverse, cfg.fixed_pins_mm)
+        self.plan = task_plan(contour, cfg)
         n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
             raise MdrltError(f"segment {cfg.segment} out of range: contour {contour.name} has "
@@ -192,7 +225,7 @@ class TensionTask(base.Task):
         else:
             e.seed, e.trial = int(self.random.randint(2 ** 31 - 1)), 0
         e.reset()
-        cut_prefix(e, self.first)  # earlier segments: cut without tension (or restored)
+        cut_before_segment(e, self.cfg, self.first)  # earlier segments: held still, or restored
         self._start_score = (e.partial_symmetric_difference_mm2(self.first)
                              if self.cfg.segment is not None else 0.0)
         self._accumulated = self._reward = 0.0

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.branching import Snapshot, cut_prefix, restore, snapshot
+from mdrlt.branching import Snapshot, restore, snapshot
 from mdrlt.config import Config
 from mdrlt.contours import Contour
-from mdrlt.envs.suite import TensionTask, TensionTaskConfig, flatten_observation
+from mdrlt.envs.suite import TensionTask, TensionTaskConfig, cut_before_segment, \
+    flatten_observation, task_plan
 from mdrlt.episode import Episode, EpisodeResult
-from mdrlt.plan import make_plan
 from mdrlt.registry import (MOST_LIKELY_ACTION, SELECTION_TRIAL0, PathSearch, check_base_search,
                             ranking_score)
 from mdrlt.rundir import finished, write_json
@@ -341,8 +341,8 @@ def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tu
     tasks = [task if job.task.segment is None or k == job.task.segment else None
              for k in range(len(ep.plan.order))]
     policies = [policy if t is not None else None for t in tasks]
-    if job.task.segment is not None:  # the strokes before it hold still: the same every time
-        cut_prefix(ep, job.task.segment)
+    if job.task.segment is not None:  # the strokes before it: held still (the same every
+        cut_before_segment(ep, task, job.task.segment)  # time) or its task's prefix
     result = run_policies(ep, tasks, policies, until=job.task.segment)
     score = (ep.partial_symmetric_difference_mm2(job.task.segment + 1)
              - ep.partial_symmetric_difference_mm2(job.task.segment)
@@ -353,8 +353,7 @@ def candidate_score(job: CandidateJob, policy, config: Config, trial: int) -> tu
 def _episode(contour, task: TensionTaskConfig, seed: int, trial: int,
              pinch_points=None) -> Episode:
     """An episode of `task`'s plan, with `pinch_points` (one per stroke) if given."""
-    plan = make_plan(contour, task.pinch_mm, task.order, task.reverse, task.fixed_pins_mm,
-                     pinch_points)
+    plan = task_plan(contour, task, pinch_points)
     return Episode(contour, plan, task.config, seed=seed, trial=trial)
 
 

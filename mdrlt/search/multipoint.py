@@ -307,7 +307,8 @@ def _refine(contour, chosen: list, score: float, unstable: bool, prof: SearchPro
     residuals = []
     if prof.stroke_residuals:
         combo, residuals = train_residuals(contour, combo, chosen, records, train, seed, config,
-                                           prof.selection_trials, out, quiet)
+                                           prof.selection_trials, out, quiet,
+                                           prof.residual_prefix)
     chosen = [j if (j.task, j.policy) == (t, p) else replace(
         j, task=t, train=None, init_policy=None if p is None else str(p))
         for j, t, p in zip(chosen, combo.tasks, combo.policy_dirs)]

@@ -14,8 +14,8 @@ policy trains a residual pull around it (`train_residuals`), as an SDRLT finalis
 around its path, and keeps it by the same rule.
 
 Each stroke's search is kept in `stroke_paths/K.json` of the search's folder, with what it
-started from, and its residual in `stroke_paths/K_residual/` (a training run) and
-`K_residual.json`; rerunning resumes.
+started from, and its residual in `stroke_paths/K_residual/` (a training run),
+`K_residual.json` and, trained on the strokes before it, `K_prefix.pkl`; rerunning resumes.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mdrlt.branching import Snapshot
+from mdrlt.branching import Snapshot, save_snapshot
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.suite import TensionTaskConfig
@@ -40,6 +40,7 @@ from mdrlt.search.jobs import CandidateJob, combination_prefix, cross_entropy_pa
 from mdrlt.train import TrainConfig
 
 FOLDER = "stroke_paths"  #: in a search's folder: one file per stroke
+PREFIX = "{}_prefix.pkl"  #: stroke k's residual's strokes before it (`residual_prefix`)
 
 
 @dataclass
@@ -153,16 +154,18 @@ def on_selection_trials(contour: Contour, combo: Combination, seed: int, config:
 
 def train_residuals(contour: Contour, combo: Combination, jobs: list[CandidateJob],
                     records: list[dict], train: TrainConfig, seed: int, config: Config,
-                    trials: int, out_dir, quiet: bool = True
+                    trials: int, out_dir, quiet: bool = True, prefix: bool = False
                     ) -> tuple[Combination, list[dict]]:
     """After `refine` (its `records` of `combo`, the refined combination, whose candidate
     `jobs` per stroke train on their strokes' tasks): each stroke, in cutting order, that
     follows a kept path with no policy trains a residual pull around the path on its own
-    stroke's task (`train`, from a still start: its untrained policy follows the path), kept
-    only where the whole contour then cuts its nominal episode and the mean of the
-    selection trials better than the combination as it stands, the rule of `refine`; the
-    combination and each such stroke's record (its stroke, policy, nominal and selection
-    scores with it, the combination's before, and whether it was kept)."""
+    stroke's task (`train`, from a still start: its untrained policy follows the path; with
+    `prefix`, its episode continues the strokes before it as the combination cuts them on
+    the nominal sheet, `residual_task`), kept only where the whole contour then cuts its
+    nominal episode and the mean of the selection trials better than the combination as it
+    stands, the rule of `refine`; the combination and each such stroke's record (its
+    stroke, policy, nominal and selection scores with it, the combination's before, and
+    whether it was kept)."""
     out = Path(out_dir)
     now = _after(records[-1]) if records else None
     done = []
@@ -171,13 +174,16 @@ def train_residuals(contour: Contour, combo: Combination, jobs: list[CandidateJo
             continue
         path = out / FOLDER / f"{k}_residual.json"
         mine = dict(train=json.loads(json.dumps(record(train))), selection_trials=trials,
-                    start=combo.record(out))
+                    start=combo.record(out), **(dict(prefix=True) if prefix and k else {}))
         if (res := finished(path)) is None or any(res.get(a) != b for a, b in mine.items()):
             run = replace(job, task=combo.tasks[k], train=train, init_policy=None,
                           out_dir=str(out / FOLDER / f"{k}_residual"), selection_trials=0,
                           base_grid=(), base_path=None, path_start=False, offset_start=False)
             if res is not None:  # trained from another start: train again
                 shutil.rmtree(run.out_dir, ignore_errors=True)
+            if prefix and k:
+                run = replace(run, task=residual_task(contour, combo, k, seed, config,
+                                                      out / FOLDER / PREFIX.format(k)))
             stroke = run_candidate(run)
             tried = combo.with_policy(k, run.policy)
             r = cut_combination(contour, tried.tasks, load_policies(tried.policy_dirs), seed, 0,
@@ -206,6 +212,17 @@ def _reported(res: dict, keys: tuple, what: str, quiet: bool) -> dict:
               f"{'kept' if res['kept'] else 'not kept'}", flush=True)
     return {a: res[a] for a in ("kept", *keys, "nominal_mm2", "before_nominal_mm2",
                                 "selection_mm2", "before_selection_mm2")}
+
+
+def residual_task(contour: Contour, combo: Combination, k: int, seed: int, config: Config,
+                  path: Path) -> TensionTaskConfig:
+    """Stroke `k`'s task whose episodes continue the strokes before it as `combo` cuts them
+    on `config`'s nominal sheet: their snapshot (`jobs.combination_prefix`) saved to `path`
+    (`TensionTaskConfig.prefix_file`) with their pinch points."""
+    snap = combination_prefix(contour, combo.tasks, load_policies(combo.policy_dirs), seed, 0,
+                              config.nominal(), k)
+    return replace(combo.tasks[k], prefix_file=str(save_snapshot(snap, path)),
+                   prefix_pinches_mm=tuple(tuple(t.pinch_mm) for t in combo.tasks[:k]))
 
 
 def _after(res: dict) -> tuple[float, float | None]:
