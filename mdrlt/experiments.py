@@ -12,7 +12,9 @@ MDRLT-1's results with `same_as: "mdrlt1"`, and it has no search of its own; so 
 the profile's pin test (`SearchProfile.choose_pins`) keeps none of its pins (with the test in
 `pin_test`). A result taken
 from another reproduction (`reuse`) names it in `reused_from`; a search that took its trained
-candidates from one (`registry.CANDIDATES_IGNORE`) names it in `candidates_from`.
+candidates from one (`registry.CANDIDATES_IGNORE`) names it in `candidates_from`, and
+where that search differs only in its residuals (`registry.PATHS_IGNORE`), it took its
+evaluation phase and stroke paths too.
 """
 
 from __future__ import annotations
@@ -33,7 +35,8 @@ from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, spl
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
 from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
-                            IGNORES, LABELS, LEARNED, METHODS, PROFILES, SHARED_SEARCH,
+                            IGNORES, LABELS, LEARNED, METHODS, PATHS_IGNORE, PROFILES,
+                            SHARED_SEARCH,
                             SearchProfile, method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, current, differences,
@@ -166,8 +169,16 @@ def reused_candidates(contour: str, method: str, out: Path, folders) -> str | No
     they came from originally), or None."""
     for folder, res in _candidates_from(contour, method, _settings(out, contour, folders),
                                         folders):
-        shutil.copytree(search_path(folder, contour, method) / "candidates",
-                        search_path(out, contour, method) / "candidates", dirs_exist_ok=True)
+        theirs, mine = search_path(folder, contour, method), search_path(out, contour, method)
+        shutil.copytree(theirs / "candidates", mine / "candidates", dirs_exist_ok=True)
+        if reusable(method, finished(Path(folder) / "contours" / contour / SETTINGS),
+                    current(json.loads(json.dumps(_settings(out, contour, folders)))),
+                    PATHS_IGNORE):  # its evaluation phase and stroke paths too
+            from mdrlt.search.stroke_paths import FOLDER
+            for part, skip in (("combinations", ()), (FOLDER, ("*_residual*", "*_prefix.pkl"))):
+                if (theirs / part).is_dir():
+                    shutil.copytree(theirs / part, mine / part, dirs_exist_ok=True,
+                                    ignore=shutil.ignore_patterns(*skip))
         return res.get("candidates_from", res.get("reused_from", str(folder)))
     return None
 

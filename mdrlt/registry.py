@@ -44,6 +44,11 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
            "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + MULTI_POINT_SETTINGS,
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
+#: settings a multi-point search's evaluation phase and stroke paths do not depend on: the
+#: residuals trained around the kept paths come after them (`reproduce --reuse` copies them
+#: too, and trains only the residuals)
+RESIDUAL_SETTINGS = ("profile.search.stroke_residuals", "profile.search.residual_prefix")
+PATHS_IGNORE = {m: IGNORES[m] + RESIDUAL_SETTINGS for m in ("mdrlt1", "mdrlt2")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
 #: stroke, so they never regrasp nor keep a pinch point of another stroke, and the stroke

@@ -31,15 +31,20 @@ PROFILE = SearchProfile(m_two=2, m_more=2, sdrlt_candidates=2, iterations=1, bat
 VARIED = replace(SMALL, variation=Config().variation)  # selection trials vary the sheet
 
 
+def search_h(out, profile: SearchProfile, name: str) -> dict:
+    """An MDRLT-1 search of H into `out` with `profile` (registered as `name` meanwhile),
+    selection trials on varied sheets: its selection."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(multipoint.PROFILES, name, profile)
+        return multipoint.run_search(load_contour("H"), "mdrlt1", out, name, config=VARIED,
+                                     workers=1, quiet=True)
+
+
 @pytest.fixture(scope="module")
 def searched(tmp_path_factory):
     """A refined MDRLT-1 search of H and its selection."""
     out = tmp_path_factory.mktemp("refined") / "run"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(multipoint.PROFILES, "tiny_refined", PROFILE)
-        sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_refined",
-                                    config=VARIED, workers=1, quiet=True)
-    return out, sel
+    return out, search_h(out, PROFILE, "tiny_refined")
 
 
 def test_each_stroke_is_searched_and_kept_only_where_it_cuts_both_better(searched):

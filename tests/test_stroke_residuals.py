@@ -16,11 +16,11 @@ from mdrlt.contours import load_contour
 from mdrlt.envs.suite import TensionTask
 from mdrlt.errors import MdrltError
 from mdrlt.registry import PROFILES, method_cost
-from mdrlt.rundir import record
+from mdrlt.rundir import finished, record
 from mdrlt.search import jobs, multipoint, stroke_paths
 from mdrlt.search.jobs import HoldBase
 from tests.test_learning import SMALL, TARGETS
-from tests.test_stroke_paths import PROFILE as REFINED, VARIED, reproduce_reusing
+from tests.test_stroke_paths import PROFILE as REFINED, VARIED, reproduce_reusing, search_h
 
 #: (its policies keep their last weights: a kept best checkpoint may be the start, the path)
 PROFILE = replace(REFINED, stroke_residuals=True, keep="last")
@@ -30,11 +30,7 @@ PROFILE = replace(REFINED, stroke_residuals=True, keep="last")
 def searched(tmp_path_factory):
     """An MDRLT-1 search of H with residuals around its kept stroke paths."""
     out = tmp_path_factory.mktemp("residuals") / "run"
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(multipoint.PROFILES, "tiny_residuals", PROFILE)
-        sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_residuals",
-                                    config=VARIED, workers=1, quiet=True)
-    return out, sel
+    return out, search_h(out, PROFILE, "tiny_residuals")
 
 
 def test_each_kept_path_trains_a_residual_kept_only_where_the_contour_cuts_both_better(
@@ -115,14 +111,20 @@ def test_the_profile_records_it_needs_stroke_paths_and_counts_its_policies():
 
 def test_a_profile_adding_it_reuses_the_other_methods_and_the_trained_candidates(
         tmp_path, monkeypatch):
+    def no_more_paths():  # the evaluation phase and the stroke paths are copied, not cut
+        monkeypatch.setattr(stroke_paths, "search_stroke_path",
+                            lambda *a: pytest.fail("searched again"))
+        monkeypatch.setattr(multipoint, "score_combination", lambda job: finished(
+            Path(job.out_path)) or pytest.fail("cut again"))
+
     old, new, res = reproduce_reusing(tmp_path, monkeypatch,
                                       replace(PROFILE, stroke_residuals=False), PROFILE,
-                                      ("sfp", "mdrlt1"))
+                                      ("sfp", "mdrlt1"), between=no_more_paths)
     assert res["sfp"]["reused_from"] == str(old)
     assert "reused_from" not in res["mdrlt1"] and res["mdrlt1"]["candidates_from"] == str(old)
-    sel = json.loads((experiments.search_path(new, "H", "mdrlt1") / "selection.json")
-                     .read_text())
-    assert "stroke_residuals" in sel
+    a, b = (json.loads((experiments.search_path(f, "H", "mdrlt1") / "selection.json")
+                       .read_text()) for f in (old, new))
+    assert b["stroke_paths"] == a["stroke_paths"] and "stroke_residuals" in b
 
 
 def _stroke_score(contour, tasks, policies, k: int, config) -> float:
@@ -158,11 +160,9 @@ def test_a_prefix_task_continues_the_combinations_strokes_before_it_bit_for_bit(
         jobs.candidate_score(job, HoldBase(), VARIED, 1)
 
 
-def test_with_the_prefix_a_later_strokes_residual_trains_on_it(tmp_path, monkeypatch):
-    monkeypatch.setitem(multipoint.PROFILES, "tiny_prefix", replace(PROFILE, residual_prefix=True))
+def test_with_the_prefix_a_later_strokes_residual_trains_on_it(tmp_path):
     out = tmp_path / "run"
-    sel = multipoint.run_search(load_contour("H"), "mdrlt1", out, "tiny_prefix", config=VARIED,
-                                workers=1, quiet=True)
+    sel = search_h(out, replace(PROFILE, residual_prefix=True), "tiny_prefix")
     assert any(r["stroke"] > 0 for r in sel["stroke_residuals"])
     for r in sel["stroke_residuals"]:
         k = r["stroke"]
