@@ -174,11 +174,10 @@ def reused_candidates(contour: str, method: str, out: Path, folders) -> str | No
         if reusable(method, finished(Path(folder) / "contours" / contour / SETTINGS),
                     current(json.loads(json.dumps(_settings(out, contour, folders)))),
                     PATHS_IGNORE):  # its evaluation phase and stroke paths too
-            from mdrlt.search.stroke_paths import FOLDER
-            for part, skip in (("combinations", ()), (FOLDER, ("*_residual*", "*_prefix.pkl"))):
+            from mdrlt.search.stroke_paths import FOLDER  # (with its residuals: each is
+            for part in ("combinations", FOLDER):  # trained again unless made as it would be)
                 if (theirs / part).is_dir():
-                    shutil.copytree(theirs / part, mine / part, dirs_exist_ok=True,
-                                    ignore=shutil.ignore_patterns(*skip))
+                    shutil.copytree(theirs / part, mine / part, dirs_exist_ok=True)
         return res.get("candidates_from", res.get("reused_from", str(folder)))
     return None
 

@@ -46,7 +46,7 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's evaluation phase and stroke paths do not depend on: the
 #: residuals trained around the kept paths come after them (`reproduce --reuse` copies them
-#: too, and trains only the residuals)
+#: too, with the residuals, and trains again only those made otherwise)
 RESIDUAL_SETTINGS = ("profile.search.stroke_residuals", "profile.search.residual_prefix")
 PATHS_IGNORE = {m: IGNORES[m] + RESIDUAL_SETTINGS for m in ("mdrlt1", "mdrlt2")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection

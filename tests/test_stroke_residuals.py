@@ -171,3 +171,22 @@ def test_with_the_prefix_a_later_strokes_residual_trains_on_it(tmp_path):
         assert (out / "stroke_paths" / stroke_paths.PREFIX.format(k)).is_file() == (k > 0)
     with pytest.raises(ValueError, match="stroke_residuals"):
         replace(REFINED, residual_prefix=True)
+
+
+def test_a_profile_with_the_prefix_trains_again_only_the_later_strokes_residuals(
+        tmp_path, monkeypatch):
+    trained = []
+
+    def counting():
+        real = stroke_paths.run_candidate
+        monkeypatch.setattr(stroke_paths, "run_candidate",
+                            lambda job: trained.append(Path(job.out_dir).name) or real(job))
+
+    old, new, _ = reproduce_reusing(tmp_path, monkeypatch, PROFILE,
+                                    replace(PROFILE, residual_prefix=True), ("mdrlt1",),
+                                    VARIED, counting)
+    a, b = (json.loads((experiments.search_path(f, "H", "mdrlt1") / "selection.json")
+                       .read_text())["stroke_residuals"] for f in (old, new))
+    assert [r["stroke"] for r in a] == [r["stroke"] for r in b] and a
+    assert trained == [f"{r['stroke']}_residual" for r in a if r["stroke"] > 0]
+    assert [r for r in a if r["stroke"] == 0] == [r for r in b if r["stroke"] == 0]
