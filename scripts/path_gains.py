@@ -150,6 +150,12 @@ def _residual_lines(residuals: list):
           f"kept {sum(r['kept'] for r in rs)}; medians of residual / path: nominal "
           f"{ratio('nominal_mm2', 'before_nominal_mm2'):.3f}, selection trials "
           f"{ratio('selection_mm2', 'before_selection_mm2'):.3f}.")
+    for what, part in (("first strokes", [r for r in rs if r["stroke"] == 0]),
+                       ("later strokes", [r for r in rs if r["stroke"] > 0])):
+        worse = sum(r["nominal_mm2"] > 1.2 * r["before_nominal_mm2"] for r in part)
+        print(f"- {what}: {len(part)}, better on the nominal episode "
+              f"{sum(r['nominal_mm2'] < r['before_nominal_mm2'] for r in part)}, kept "
+              f"{sum(r['kept'] for r in part)}, over 20 % worse on it {worse}")
 
 
 def _finalist_lines(rows: list, every: list, paths: bool = True):

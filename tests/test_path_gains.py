@@ -98,3 +98,5 @@ def test_a_searchs_residuals_around_its_stroke_paths_are_tabled_and_counted(tmp_
     # both cut the nominal episode better, one the selection trials; one kept
     assert "2 residuals around stroke paths; better than the path on the nominal episode 2, " \
            "on the selection trials 1, kept 1" in out
+    assert "- first strokes: 1, better on the nominal episode 1, kept 1, over 20 % worse on " \
+           "it 0" in out and "- later strokes: 1, better" in out
