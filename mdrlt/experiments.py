@@ -167,12 +167,12 @@ def reused_candidates(contour: str, method: str, out: Path, folders) -> str | No
     the `folders` whose search trained the same ones (`registry.CANDIDATES_IGNORE`), so that
     the search resumes them and runs only its evaluation phase; returns that folder (where
     they came from originally), or None."""
-    for folder, res in _candidates_from(contour, method, _settings(out, contour, folders),
-                                        folders):
+    settings = _settings(out, contour, folders)
+    for folder, res in _candidates_from(contour, method, settings, folders):
         theirs, mine = search_path(folder, contour, method), search_path(out, contour, method)
         shutil.copytree(theirs / "candidates", mine / "candidates", dirs_exist_ok=True)
         if reusable(method, finished(Path(folder) / "contours" / contour / SETTINGS),
-                    current(json.loads(json.dumps(_settings(out, contour, folders)))),
+                    current(json.loads(json.dumps(settings))),
                     PATHS_IGNORE):  # its evaluation phase and stroke paths too
             from mdrlt.search.stroke_paths import FOLDER  # (with its residuals: each is
             for part in ("combinations", FOLDER):  # trained again unless made as it would be)

@@ -32,11 +32,13 @@ BASELINE_DRAW = ("profile.baseline_candidates",)
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
 #: from it (`SearchProfile.path_start`)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
-#: ... and only the multi-point searches refine their combination with stroke paths (and
-#: residual pulls around them, `SearchProfile.stroke_residuals`), and start their finalists
-#: from their searched offsets (`SearchProfile.offset_start`)
+#: ... and only the multi-point searches train residual pulls around their stroke paths
+#: (`SearchProfile.stroke_residuals`, `residual_prefix`),
+RESIDUAL_SETTINGS = ("profile.search.stroke_residuals", "profile.search.residual_prefix")
+#: refine their combination with those stroke paths, and start their finalists from their
+#: searched offsets (`SearchProfile.offset_start`)
 MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start",
-                        "profile.search.stroke_residuals", "profile.search.residual_prefix")
+                        *RESIDUAL_SETTINGS)
 _SINGLE = PATH_SETTINGS + MULTI_POINT_SETTINGS
 IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
            **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
@@ -45,9 +47,9 @@ IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW +
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's evaluation phase and stroke paths do not depend on: the
-#: residuals trained around the kept paths come after them (`reproduce --reuse` copies them
-#: too, with the residuals, and trains again only those made otherwise)
-RESIDUAL_SETTINGS = ("profile.search.stroke_residuals", "profile.search.residual_prefix")
+#: residuals trained around the kept paths come after them (`RESIDUAL_SETTINGS`;
+#: `reproduce --reuse` copies them too, with the residuals, and trains again only those
+#: made otherwise)
 PATHS_IGNORE = {m: IGNORES[m] + RESIDUAL_SETTINGS for m in ("mdrlt1", "mdrlt2")}
 #: settings a multi-point search's candidates (ranking, training, offset search, selection
 #: trials) do not depend on: each candidate's episodes hold its one pinch point for every
