@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from mdrlt.episode import Episode
+from mdrlt.errors import MdrltError
 from mdrlt.sim import settled
 from mdrlt.sim.settled import StateCache
 
@@ -129,9 +130,15 @@ def save_snapshot(snap: Snapshot, path) -> Path:
 
 def load_snapshot(path) -> Snapshot:
     """The snapshot `save_snapshot` wrote to `path` (read once per process while the file
-    stays the same)."""
-    st = os.stat(path)
-    return _load_snapshot(str(path), st.st_mtime_ns, st.st_size)
+    stays the same); MdrltError where there is none."""
+    try:
+        st = os.stat(path)
+        snap = _load_snapshot(str(path), st.st_mtime_ns, st.st_size)
+    except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError) as e:
+        raise MdrltError(f"{path}: no readable episode snapshot ({type(e).__name__})") from None
+    if not isinstance(snap, Snapshot):
+        raise MdrltError(f"{path}: holds no episode snapshot")
+    return snap
 
 
 @functools.lru_cache(maxsize=8)

@@ -160,6 +160,27 @@ def test_a_prefix_task_continues_the_combinations_strokes_before_it_bit_for_bit(
         jobs.candidate_score(job, HoldBase(), VARIED, 1)
 
 
+@pytest.mark.parametrize("bad, why", [
+    (dict(prefix_file="missing.pkl"), "no readable episode snapshot"),
+    (dict(prefix_file="not_a_snapshot.pkl"), "no readable episode snapshot"),
+    (dict(segment=0), "segment > 0"),
+    (dict(prefix_pinches_mm=((60.0, 50.0), (50.0, 50.0))), "2 pinch points for the 1 strokes"),
+    (dict(pinch_mm=(50.0, 50.0)), "differ from the snapshot"),  # another stroke's pinch
+])
+def test_a_bad_prefix_is_a_clear_error(tmp_path, bad, why):
+    c = load_contour("H")
+    task = replace(TARGETS, config=SMALL.nominal())
+    tasks = [replace(task, pinch_mm=(60.0, 50.0), segment=0),
+             replace(task, pinch_mm=(40.0, 55.0), segment=1)]
+    good = stroke_paths.residual_task(c, stroke_paths.Combination(tasks, [None, None]), 1, 0,
+                                      SMALL, tmp_path / "prefix.pkl")
+    (tmp_path / "not_a_snapshot.pkl").write_text("plain text")
+    bad = {k: str(tmp_path / v) if k == "prefix_file" else v for k, v in bad.items()}
+    with pytest.raises(MdrltError, match=why):  # on construction or on the first reset
+        env = TensionTask(c, replace(good, **bad))
+        env.initialize_episode(env.make_physics())
+
+
 def test_with_the_prefix_a_later_strokes_residual_trains_on_it(tmp_path):
     out = tmp_path / "run"
     sel = search_h(out, replace(PROFILE, residual_prefix=True), "tiny_prefix")

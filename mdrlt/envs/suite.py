@@ -132,7 +132,10 @@ def cut_before_segment(episode: Episode, cfg: TensionTaskConfig, stroke: int):
     if episode.config.variation != episode.config.nominal().variation:
         raise MdrltError("a task's prefix_file holds a nominal episode; it cannot start a "
                          "varied one")
-    restore(episode, load_snapshot(cfg.prefix_file))
+    try:
+        restore(episode, load_snapshot(cfg.prefix_file))
+    except ValueError as e:  # another plan's or stroke's snapshot
+        raise MdrltError(f"{cfg.prefix_file}: {e}") from None
 
 
 class Physics(engine.Physics):
@@ -182,6 +185,13 @@ class TensionTask(base.Task):
             raise MdrltError(f"offset_frame {cfg.offset_frame!r}: choose sheet or blade")
         if cfg.reward not in REWARDS:
             raise MdrltError(f"reward {cfg.reward!r}: choose from {', '.join(REWARDS)}")
+        if (cfg.prefix_file or cfg.prefix_pinches_mm) and not cfg.segment:
+            raise MdrltError("prefix_file and prefix_pinches_mm need a later stroke's task "
+                             "(segment > 0)")
+        if cfg.prefix_pinches_mm and len(cfg.prefix_pinches_mm) != cfg.segment:
+            raise MdrltError(f"prefix_pinches_mm holds {len(cfg.prefix_pinches_mm)} pinch "
+                             f"points for the {cfg.segment} strokes before segment "
+                             f"{cfg.segment}")
         self.plan = task_plan(contour, cfg)
         n_seg = len(self.plan.order)
         if cfg.segment is not None and not 0 <= cfg.segment < n_seg:
