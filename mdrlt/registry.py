@@ -25,10 +25,11 @@ REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profil
 #: ... and only MDRLT-2 welds fixed pins, so only it depends on their test
 PIN_SETTINGS = ("profile.search.choose_pins",)
 #: ... and each method draws only its own candidates: SFP and STP `baseline_candidates`,
-#: SDRLT `sdrlt_candidates`, the multi-point searches `m_two` / `m_more`
+#: SDRLT `sdrlt_candidates`, the multi-point searches `m_two` / `m_more` within `d_frac`
 #: (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
+LOCAL_DRAW = ("profile.search.m_two", "profile.search.m_more", "profile.search.d_frac")
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
 #: from it (`SearchProfile.path_start`)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
@@ -40,10 +41,12 @@ RESIDUAL_SETTINGS = ("profile.search.stroke_residuals", "profile.search.residual
 MULTI_POINT_SETTINGS = ("profile.search.stroke_paths", "profile.search.offset_start",
                         *RESIDUAL_SETTINGS)
 _SINGLE = PATH_SETTINGS + MULTI_POINT_SETTINGS
-IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE,
-           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE
+IGNORES = {"ntb": REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + _SINGLE
+           + LOCAL_DRAW,
+           **{m: REGRASP_SETTINGS + PIN_SETTINGS + SDRLT_DRAW + _SINGLE + LOCAL_DRAW
               for m in ("sfp", "stp")},
-           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + MULTI_POINT_SETTINGS,
+           "sdrlt": REGRASP_SETTINGS + PIN_SETTINGS + BASELINE_DRAW + MULTI_POINT_SETTINGS
+           + LOCAL_DRAW,
            "mdrlt1": PIN_SETTINGS + SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",),
            "mdrlt2": SDRLT_DRAW + BASELINE_DRAW + PATH_SETTINGS + ("profile.name",)}
 #: settings a multi-point search's evaluation phase and stroke paths do not depend on: the
@@ -380,6 +383,11 @@ PROFILES["pathresidual"] = replace(PROFILES["pathstart"], stroke_residuals=True)
 #: still at its pinch point, and its pull did not carry over to the whole contour
 #: (docs/learning.md, "Residuals around the stroke paths")
 PROFILES["prefixresidual"] = replace(PROFILES["pathresidual"], residual_prefix=True)
+#: "pathstart" where a multi-point search draws its candidates within 35 mm of a segment, not
+#: the seed's 20 (`d_frac`), at the seed's density (M x 1.7, as many more vertices lie
+#: within 35 mm): SDRLT's best pinch point lies 27-35 mm from a one-segment shape, beyond
+#: the seed's reach (docs/learning.md, "A wider local search")
+PROFILES["wide"] = replace(PROFILES["pathstart"], d_frac=0.35, m_two=34, m_more=17)
 DEFAULT_PROFILE = "pathstart"
 
 
@@ -394,7 +402,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
                            pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
-                           pathresidual=30, prefixresidual=30,
+                           pathresidual=30, prefixresidual=30, wide=30,
                            shared=30, trained=10, paper=30)
 
 
