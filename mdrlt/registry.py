@@ -29,7 +29,8 @@ PIN_SETTINGS = ("profile.search.choose_pins",)
 #: (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
-LOCAL_DRAW = ("profile.search.m_two", "profile.search.m_more", "profile.search.d_frac")
+LOCAL_DRAW = ("profile.search.m_two", "profile.search.m_more", "profile.search.d_frac",
+              "profile.search.draw_seed")
 #: ... and only SDRLT's finalists search a pull path (`SearchProfile.base_path`) and start
 #: from it (`SearchProfile.path_start`)
 PATH_SETTINGS = ("profile.search.base_path", "profile.search.path_start")
@@ -216,6 +217,10 @@ class SearchProfile:
     #: best (its trained pull where the gate kept it, else holding still): the candidate
     #: that cuts best held still is not always the one where a pull gains most
     sdrlt_finalists: int = 0
+    #: multi-point searches: 0 draws the local candidates from the search's seed (the
+    #: seed's draw); another value draws others (the training seeds stay): how much a result
+    #: rests on which candidates were drawn
+    draw_seed: int = 0
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
                                                  "base_path": None, "stroke_paths": None,
@@ -223,7 +228,7 @@ class SearchProfile:
                                                  "choose_pins": False, "sdrlt_finalists": 0,
                                                  "path_start": False, "offset_start": False,
                                                  "stroke_residuals": False,
-                                                 "residual_prefix": False}
+                                                 "residual_prefix": False, "draw_seed": 0}
 
     def __post_init__(self):
         check_base_search(self.base_search)
@@ -388,6 +393,11 @@ PROFILES["prefixresidual"] = replace(PROFILES["pathresidual"], residual_prefix=T
 #: within 35 mm): SDRLT's best pinch point lies 27-35 mm from a one-segment shape, beyond
 #: the seed's reach (docs/learning.md, "A wider local search")
 PROFILES["wide"] = replace(PROFILES["pathstart"], d_frac=0.35, m_two=34, m_more=17)
+#: "pathstart" with other local draws of the multi-point candidates (`draw_seed`; the same
+#: baselines, SDRLT and training seeds): how far its results move with the draw alone
+#: (docs/learning.md, "Other draws")
+PROFILES["draw1"] = replace(PROFILES["pathstart"], draw_seed=1)
+PROFILES["draw2"] = replace(PROFILES["pathstart"], draw_seed=2)
 DEFAULT_PROFILE = "pathstart"
 
 
@@ -402,7 +412,7 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
 #: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
 BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
                            pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
-                           pathresidual=30, prefixresidual=30, wide=30,
+                           pathresidual=30, prefixresidual=30, wide=30, draw1=30, draw2=30,
                            shared=30, trained=10, paper=30)
 
 

@@ -1,6 +1,7 @@
-"""The multi-point local search's radius: candidates lie within d of their own segment, a wider
-d reaches farther pinch points, and a profile that changes only the local draw reuses every
-single-point method's work, never the multi-point searches'."""
+"""The multi-point local draw: candidates lie within d of their own segment, a wider d reaches
+farther pinch points, another draw seed draws other candidates (SDRLT's stay), and a profile
+that changes only the local draw reuses every single-point method's work, never the
+multi-point searches'."""
 
 import json
 from dataclasses import replace
@@ -66,3 +67,16 @@ def test_reproduce_reuses_the_single_point_methods_and_draws_the_multi_point_one
     drawn = [json.loads((experiments.search_path(run, "H", "mdrlt1") / "manifest.json")
                         .read_text())["drawn"] for run in (old, new)]
     assert [len(s) for s in drawn[0]] == [2, 2] and [len(s) for s in drawn[1]] == [3, 3]
+
+
+def test_another_draw_seed_draws_other_local_candidates_and_the_same_sdrlt_ones():
+    from mdrlt.search.multipoint import plan_search
+    c, config = load_contour("H"), Config()
+    base, other = PROFILES["pathstart"], PROFILES["draw1"]
+    assert replace(other, draw_seed=0) == base
+    for variant in ("sdrlt", "mdrlt1"):
+        a, b = (plan_search(c, variant, p, 0, config)["drawn"] for p in (base, other))
+        assert (a == b) == (variant == "sdrlt")
+        assert [len(s) for s in a] == [len(s) for s in b]  # as many, within the same radius
+    assert plan_search(c, "mdrlt1", base, 0, config)["drawn"] == plan_search(
+        c, "mdrlt1", replace(base, draw_seed=0), 0, config)["drawn"]

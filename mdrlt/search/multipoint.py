@@ -110,7 +110,8 @@ def plan_search(contour: Contour, variant: str, profile: SearchProfile, seed: in
     plan, _ = choose_order(contour, config, quiet=quiet)
     sim = CuttingSim(nominal(config))
     mesh = sim.mesh
-    rng = np.random.default_rng(seed)
+    local_draw = variant != "sdrlt" and profile.draw_seed
+    rng = np.random.default_rng([seed, profile.draw_seed] if local_draw else seed)
     segs = split_segments(contour)
     pins, pin_test = setup_pins(contour, variant, profile, config, plan, sim, quiet)
     if variant == "sdrlt":
