@@ -26,7 +26,7 @@ REGRASP_SETTINGS = ("config.cut.regrasp_s", "profile.search.keep_pinch", "profil
 PIN_SETTINGS = ("profile.search.choose_pins",)
 #: ... and each method draws only its own candidates: SFP and STP `baseline_candidates`,
 #: SDRLT `sdrlt_candidates`, the multi-point searches `m_two` / `m_more` within `d_frac`
-#: (and SDRLT its own finalists)
+#: by their `draw_seed` (and SDRLT its own finalists)
 SDRLT_DRAW = ("profile.search.sdrlt_candidates", "profile.search.sdrlt_finalists")
 BASELINE_DRAW = ("profile.baseline_candidates",)
 LOCAL_DRAW = ("profile.search.m_two", "profile.search.m_more", "profile.search.d_frac",
@@ -217,9 +217,9 @@ class SearchProfile:
     #: best (its trained pull where the gate kept it, else holding still): the candidate
     #: that cuts best held still is not always the one where a pull gains most
     sdrlt_finalists: int = 0
-    #: multi-point searches: 0 draws the local candidates from the search's seed (the
-    #: seed's draw); another value draws others (the training seeds stay): how much a result
-    #: rests on which candidates were drawn
+    #: multi-point searches: 0 draws the local candidates from the search's random seed
+    #: alone, as always; another value draws other candidates, with the same training
+    #: seeds (to measure how much a result rests on its draw)
     draw_seed: int = 0
     #: recorded by run directories only where not these (`mdrlt.rundir.record`)
     LATER_FIELDS: ClassVar[dict[str, object]] = {"base_grid": 0, "base_radius_mm": 4.0,
