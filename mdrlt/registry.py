@@ -232,6 +232,8 @@ class SearchProfile:
 
     def __post_init__(self):
         check_base_search(self.base_search)
+        if self.draw_seed < 0:
+            raise ValueError(f"draw_seed {self.draw_seed}: must be 0 or more")
         if (self.base_path or self.stroke_paths) and (self.discrete or self.offset_mm <= 0):
             raise ValueError("pull paths need target-offset actions (discrete False, "
                              "offset_mm > 0)")
@@ -389,9 +391,9 @@ PROFILES["pathresidual"] = replace(PROFILES["pathstart"], stroke_residuals=True)
 #: (docs/learning.md, "Residuals around the stroke paths")
 PROFILES["prefixresidual"] = replace(PROFILES["pathresidual"], residual_prefix=True)
 #: "pathstart" where a multi-point search draws its candidates within 35 mm of a segment, not
-#: the seed's 20 (`d_frac`), at the seed's density (M x 1.7, as many more vertices lie
-#: within 35 mm): SDRLT's best pinch point lies 27-35 mm from a one-segment shape, beyond
-#: the seed's reach (docs/learning.md, "A wider local search")
+#: the seed's 20 (`d_frac`), at about the seed's density (M x 1.7; 1.87 times as many
+#: vertices lie within 35 mm): SDRLT's best pinch point lies 27-35 mm from a one-segment
+#: shape, beyond the seed's reach (docs/learning.md, "A wider local search")
 PROFILES["wide"] = replace(PROFILES["pathstart"], d_frac=0.35, m_two=34, m_more=17)
 #: "pathstart" with other local draws of the multi-point candidates (`draw_seed`; the same
 #: baselines, SDRLT and training seeds): how far its results move with the draw alone

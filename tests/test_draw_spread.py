@@ -42,6 +42,16 @@ def test_each_draw_is_tabled_with_the_range_and_the_best_counts(tmp_path):
     assert rows[0].endswith("| 2 of 2 |") and rows[1].endswith("| 1 of 2 |")
     # MDRLT-2's gain: (.5 + .6) / 2 in a, (.42 + .65) / 2 in b
     assert "+0.550" in rows[0] and "+0.535" in rows[1]
+    assert not any(line.startswith("Left out") for line in lines)
+
+
+def test_a_contour_one_folder_has_not_finished_is_left_out_and_named(tmp_path):
+    a = write_draw(tmp_path / "a", {})
+    b = write_draw(tmp_path / "b", {})
+    (b / "contours" / "two" / "mdrlt2.json").unlink()
+    lines = ds.tables(ds.load([a, b]), [a, b])
+    assert "Left out, not finished in every folder: two." in lines
+    assert "best in every folder on 1 of 1 shapes" in "\n".join(lines)
 
 
 def test_folders_with_other_single_point_results_are_refused(tmp_path):

@@ -80,3 +80,8 @@ def test_another_draw_seed_draws_other_local_candidates_and_the_same_sdrlt_ones(
         assert [len(s) for s in a] == [len(s) for s in b]  # as many, within the same radius
     assert plan_search(c, "mdrlt1", base, 0, config)["drawn"] == plan_search(
         c, "mdrlt1", replace(base, draw_seed=0), 0, config)["drawn"]
+
+
+def test_a_negative_draw_seed_is_refused():
+    with pytest.raises(ValueError, match="draw_seed -1"):
+        replace(PROFILES["pathstart"], draw_seed=-1)
