@@ -298,9 +298,13 @@ class SearchProfile:
 
 PROFILES = {
     # minutes on 2 cores: a few candidates (SDRLT as many as SFP and STP), brief training from
-    # a hold-still mean
+    # a hold-still mean; the default's setup and evaluation rules (only the fixed pins that
+    # pass a nominal NTB cut; a later stroke may keep the previous pinch point). Without
+    # them MDRLT-1 regrasped at every stroke: A 815 mm² against SFP's 240, and worse than
+    # NTB on two shapes the project had not seen (docs/learning.md, "The quick profile")
     "quick": SearchProfile(m_two=3, m_more=2, sdrlt_candidates=4, iterations=2, batch=120,
-                           max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5),
+                           max_combinations=8, discrete=False, offset_mm=8.0, log_std_init=-1.5,
+                           keep_pinch=True, choose_pins=True),
     # the previous default (docs/learning.md): the seed's candidate counts, every candidate
     # scored holding still (where every policy starts), and a policy trained for the best of
     # each stroke: target offsets +-8 mm from an exactly-still mean, state-dependent
