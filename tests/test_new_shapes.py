@@ -25,7 +25,9 @@ def test_written_shapes_load_with_their_segments(tmp_path):
     assert not shapes["wave5"].closed and shapes["trefoil"].closed
     assert len(split_segments(shapes["wave5"])) == 5
     assert len(split_segments(shapes["trefoil"])) == 4
-    assert run(tmp_path).stdout == r.stdout  # the same files again
+    first = {p: Path(p).read_text() for p in written}
+    assert run(tmp_path).stdout == r.stdout  # written again: the same files, the same text
+    assert {p: Path(p).read_text() for p in written} == first
 
 
 def test_unwritable_folder_is_one_line(tmp_path):
