@@ -4,9 +4,10 @@ the same contours, baselines and SDRLT, whose multi-point searches drew other ca
 
 Per shape: MDRLT-1's and MDRLT-2's mean score (mm²) per folder, MDRLT-2's range over the folders
 against its mean trial std, and in how many folders MDRLT-2 is best (ties count, as in
-`learning_targets.py`), over the contours every folder finished (the others are named). Per folder: each multi-point method's gain over NTB and its best-on
-count. Prints markdown; the first folder is the reference whose single-point results the
-others must equal (else an error).
+`learning_targets.py`), over the contours every folder finished (the others are named). Per
+folder: each multi-point method's gain over NTB and its best-on count. Prints markdown; the
+first folder is the reference whose single-point results the others must equal (else an
+error).
 
 Usage: python scripts/draw_spread.py runs/anchors_pathstart runs/anchors_draw1 runs/anchors_draw2
 """
@@ -62,8 +63,8 @@ def tables(by_shape: dict[str, list[dict]], folders: list[Path]) -> list[str]:
     k = len(folders)
     left = sorted(set().union(*(finished_methods(f) for f in folders)) - set(by_shape))
     lines = [f"Folders: {', '.join(map(str, folders))}.", "",
-             *([f"Left out, not finished in every folder: {', '.join(left)}.", ""] if left
-               else []),
+             *([f"Left out, not finished in every folder: {', '.join(left)}.", ""]
+               if left else []),
              "| shape | SDRLT | MDRLT-1 per folder | MDRLT-2 per folder | MDRLT-2 range | "
              "its mean trial std | MDRLT-2 best in |", "| --- | --- | --- | --- | --- | --- | --- |"]
     always = never = 0
