@@ -17,9 +17,9 @@ from dataclasses import replace
 from pathlib import Path
 
 from mdrlt.errors import MdrltError
-from mdrlt.registry import (ALGORITHMS, BASELINE_CANDIDATES, DEFAULT_CANDIDATES,
+from mdrlt.registry import (ALGORITHMS, DEFAULT_CANDIDATES,
                             DEFAULT_PROFILE, HELP, LEARNED, METHODS, PROFILES, REWARDS,
-                            method_cost)
+                            baseline_candidates, method_cost)
 from mdrlt.rundir import (check_out_dir, check_out_file, check_path, check_reproduction,
                           check_search_run)
 
@@ -331,7 +331,7 @@ def cmd_reproduce(args) -> int:
     methods = tuple(dict.fromkeys(("ntb", *args.methods)))
     for folder in args.reuse:
         finished_methods(folder)  # a reproduction folder, or a clear error
-    cands = BASELINE_CANDIDATES[args.profile]
+    cands = baseline_candidates(args.profile)
     config = _config(args)
     settings = {c.name: run_settings(c, args.trials, args.seed, args.profile, config)
                 for c in contours}

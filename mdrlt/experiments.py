@@ -34,10 +34,10 @@ from mdrlt.config import Config, CutConfig
 from mdrlt.contours import Contour, get_testbed, joint_points, load_contour, split_segments
 from mdrlt.errors import MdrltError
 from mdrlt.methods import run_baseline
-from mdrlt.registry import (BASELINE_CANDIDATES, BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
+from mdrlt.registry import (BASELINES, CANDIDATES_IGNORE, DEFAULT_PROFILE,
                             IGNORES, LABELS, LEARNED, METHODS, PATHS_IGNORE, PROFILES,
                             SHARED_SEARCH,
-                            SearchProfile, method_cost, search_profile)
+                            SearchProfile, baseline_candidates, method_cost, search_profile)
 from mdrlt.search.executors import default_workers, run_jobs, worker_cpu_s
 from mdrlt.rundir import (SETTINGS, claim, clear_locks, contour_settings, current, differences,
                           finished, lock, locked, record, unlock, write_json)
@@ -239,7 +239,7 @@ def _cpu_s() -> float:
 def profile_settings(profile: str) -> dict:
     """A profile's name and sizes, as run directories record them."""
     prof = search_profile(profile)
-    return dict(name=profile, search=record(prof), baseline_candidates=BASELINE_CANDIDATES[profile],
+    return dict(name=profile, search=record(prof), baseline_candidates=baseline_candidates(profile),
                 **({"shared_search": SHARED_SEARCH} if prof.policy == "shared" else {}))
 
 
@@ -424,7 +424,7 @@ def reproduce(contours: list[Contour], out_dir, methods=METHODS, trials: int = 1
     claim({out / "contours" / c.name: run_settings(c, trials, seed, profile, config)
            for c in contours}, overwrite)
     jobs = [ContourJob(c, tuple(methods), out, trials, seed, PROFILES[profile],
-                       BASELINE_CANDIDATES[profile], config, tuple(map(Path, reuse)))
+                       baseline_candidates(profile), config, tuple(map(Path, reuse)))
             for c in contours]
     pool = workers or default_workers()
     if executor == "local" and 1 < pool <= len(jobs):

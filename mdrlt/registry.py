@@ -415,11 +415,16 @@ def search_profile(profile: str | SearchProfile) -> SearchProfile:
     if profile not in PROFILES:
         raise MdrltError(f"unknown profile {profile!r}; choose from {', '.join(PROFILES)}")
     return PROFILES[profile]
-#: pinch-point candidates of SFP and STP per profile in the reproduction (Berkeley: 30)
-BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, pins30=30,
-                           pull3=30, paths=30, refined=30, pathstart=30, basestart=30,
-                           pathresidual=30, prefixresidual=30, wide=30, draw1=30, draw2=30,
-                           shared=30, trained=10, paper=30)
+#: pinch-point candidates of SFP and STP in the reproduction: Berkeley's, except for the
+#: profiles in `BASELINE_CANDIDATES`
+BERKELEY_CANDIDATES = 30
+BASELINE_CANDIDATES = dict(quick=4, ranked=10, residual=10, regrasp=10, pins=10, trained=10)
+
+
+def baseline_candidates(profile: str) -> int:
+    """The pinch-point candidates SFP and STP draw in a reproduction under `profile`."""
+    search_profile(profile)  # an unknown profile: a clear error
+    return BASELINE_CANDIDATES.get(profile, BERKELEY_CANDIDATES)
 
 
 def method_cost(contour, method: str, trials: int, candidates: int,

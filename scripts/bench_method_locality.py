@@ -25,13 +25,13 @@ from shapes import cli
 from mdrlt.config import Config
 from mdrlt.errors import MdrltError
 from mdrlt.experiments import method_path, resolve_contours, run_method
-from mdrlt.registry import BASELINE_CANDIDATES, DEFAULT_PROFILE, METHODS, PROFILES
+from mdrlt.registry import DEFAULT_PROFILE, METHODS, PROFILES, baseline_candidates
 
 
 def run(contour, methods: list[str], out: Path, trials: int) -> None:
     for m in methods:
         run_method(contour, m, out, trials, 0, PROFILES[DEFAULT_PROFILE],
-                   BASELINE_CANDIDATES[DEFAULT_PROFILE], 1, "local", None, Config(), True)
+                   baseline_candidates(DEFAULT_PROFILE), 1, "local", None, Config(), True)
 
 
 def main():

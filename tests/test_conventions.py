@@ -142,7 +142,7 @@ def test_version(capsys):
 
 
 def test_one_registry_of_methods_and_profiles_feeds_the_cli_search_and_reproduction():
-    from mdrlt import experiments, methods, registry
+    from mdrlt import methods, registry
     from mdrlt.cli import build_parser
     from mdrlt.search import multipoint
     p = build_parser()
@@ -150,13 +150,24 @@ def test_one_registry_of_methods_and_profiles_feeds_the_cli_search_and_reproduct
     search = p.parse_args(["search", "A", "--out", "x"])
     repro = p.parse_args(["reproduce", "--out", "x"])
     assert cut.method == registry.METHODS[0] and cut.candidates == registry.DEFAULT_CANDIDATES
-    assert registry.DEFAULT_CANDIDATES == registry.BASELINE_CANDIDATES[registry.DEFAULT_PROFILE]
+    assert registry.DEFAULT_CANDIDATES == registry.baseline_candidates(registry.DEFAULT_PROFILE)
     assert search.variant in registry.LEARNED and search.profile == registry.DEFAULT_PROFILE
     assert tuple(repro.methods) == registry.METHODS
     assert multipoint.PROFILES is registry.PROFILES and multipoint.VARIANTS == registry.LEARNED
-    assert experiments.BASELINE_CANDIDATES is registry.BASELINE_CANDIDATES
     assert methods.BASELINES == registry.BASELINES
     for bad in (["cut", "A", "--method", "xyz"], ["search", "A", "--out", "x", "--profile", "z"]):
         with pytest.raises(SystemExit):
             p.parse_args(bad)
     assert registry.ranking_score(5.0, True) > registry.ranking_score(1e6, False)
+
+
+def test_a_new_profile_draws_berkeleys_baseline_candidates_unless_listed(monkeypatch):
+    """A profile added without a `BASELINE_CANDIDATES` entry reproduces with Berkeley's 30 SFP
+    and STP candidates (it was a bare KeyError); an unknown one is a clear error."""
+    from mdrlt import registry
+    from mdrlt.errors import MdrltError
+    monkeypatch.setitem(registry.PROFILES, "unlisted", registry.PROFILES["quick"])
+    assert registry.baseline_candidates("unlisted") == registry.BERKELEY_CANDIDATES == 30
+    assert registry.baseline_candidates("quick") == 4
+    with pytest.raises(MdrltError, match="unknown profile"):
+        registry.baseline_candidates("nonesuch")

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mdrlt import experiments
+from mdrlt import experiments, registry
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.search import multipoint
@@ -24,7 +24,7 @@ from shapes import recorded_contour  # noqa: E402
 def test_each_option_is_cut_on_the_evaluation_trials_and_the_chosen_one_as_reproduced(
         tmp_path, monkeypatch):
     monkeypatch.setitem(multipoint.PROFILES, "tiny_pathstart", replace(PROFILE, path_start=True))
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny_pathstart", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny_pathstart", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(gate_accuracy, "Config", lambda: VARIED)  # the run's physics
     out = tmp_path / "run"

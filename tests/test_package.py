@@ -71,13 +71,13 @@ def test_installed_wheel_works_outside_the_checkout(dist, tmp_path):
     site = subprocess.run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
                           capture_output=True, text=True, check=True).stdout.strip()
     Path(site, "deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
+    env = dict(os.environ, MDRLT_CACHE=str(tmp_path / "cache"), MUJOCO_GL="egl")
+    env.pop("PYTHONPATH", None)  # a checkout on it would pass for the installed package
     subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q",
                     "--no-deps", "--no-index", str(next(dist.glob("*.whl")))], check=True,
-                   timeout=300)
+                   env=env, timeout=300)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    env = dict(os.environ, MDRLT_CACHE=str(tmp_path / "cache"), MUJOCO_GL="egl")
-    env.pop("PYTHONPATH", None)
     run = dict(cwd=elsewhere, env=env, capture_output=True, text=True, timeout=300)
     cut = subprocess.run([venv / "bin" / "mdrlt", "cut", "H", "--method", "ntb", "--trials", "1",
                           "--json"], **run)

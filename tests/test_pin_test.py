@@ -4,7 +4,7 @@ that a nominal NTB cut scores best with; where it keeps none, MDRLT-2 is MDRLT-1
 import json
 from dataclasses import replace
 
-from mdrlt import experiments, methods
+from mdrlt import experiments, methods, registry
 from mdrlt.contours import joint_points, load_contour, split_segments
 from mdrlt.episode import CutPlan, Episode
 from mdrlt.registry import method_cost
@@ -80,7 +80,7 @@ def test_where_the_test_keeps_no_pin_mdrlt2_repeats_mdrlt1(tmp_path, monkeypatch
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
     monkeypatch.setitem(multipoint.PROFILES, "tiny_pins", CHOOSE)
     for name in ("tiny", "tiny_pins"):
-        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
+        monkeypatch.setitem(registry.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(experiments, "_PIN_TESTS", {})
     monkeypatch.setattr(multipoint, "choose_pins", lambda *a, **k: ((), [((), 1.0), ((0,), 2.0)]))

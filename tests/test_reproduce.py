@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from mdrlt import experiments
+from mdrlt import experiments, registry
 from mdrlt.contours import load_contour
 from mdrlt.errors import MdrltError
 from mdrlt.search import multipoint
@@ -18,7 +18,7 @@ from tests.test_search import SMALL, TINY
 
 def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monkeypatch):
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     contours = [load_contour("H"), load_contour("K")]
     out = tmp_path / "repro"
@@ -70,7 +70,7 @@ def test_tiny_reproduction_writes_consistent_outputs_and_resumes(tmp_path, monke
 
 def _tiny_job(out, contour, methods, monkeypatch, tmp_path):
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     return experiments.ContourJob(contour, methods, out, 2, 0, TINY, 2, SMALL)
 
@@ -131,7 +131,7 @@ def test_reproduce_runs_on_a_folder_of_berkeley_npz_files(tmp_path, monkeypatch)
     for name in ("pts_3.npz", "pts_21.npz"):  # a closed and an open contour
         shutil.copy(anchors / name, folder / name)
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     contours = experiments.resolve_contours([str(folder)])
     s = experiments.reproduce(contours, tmp_path / "out", methods=("ntb", "sfp"), trials=1,
@@ -176,7 +176,7 @@ def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path
     here to check) would cut exactly the same trials."""
     from mdrlt.contours import Contour, split_segments
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     x = np.linspace(0.0, 100.0, 51)
     arc = Contour("arc", np.c_[x, 40.0 + 0.002 * (x - 50.0) ** 2], closed=False)
@@ -212,7 +212,7 @@ def test_results_that_a_regrasp_cannot_change_are_reused_from_a_run_without_it(
 
     from mdrlt.registry import CANDIDATES_IGNORE
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt", "mdrlt1")
     instant = replace(SMALL, cut=replace(SMALL.cut, regrasp_s=0.0))
@@ -271,8 +271,8 @@ def test_a_method_reuses_results_that_only_other_methods_candidate_counts_change
     more = replace(TINY, sdrlt_candidates=3)
     monkeypatch.setitem(multipoint.PROFILES, "tiny", TINY)
     monkeypatch.setitem(multipoint.PROFILES, "more", more)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "tiny", 2)
-    monkeypatch.setitem(experiments.BASELINE_CANDIDATES, "more", 3)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "tiny", 2)
+    monkeypatch.setitem(registry.BASELINE_CANDIDATES, "more", 3)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     h, methods = [load_contour("H")], ("ntb", "sfp", "sdrlt", "mdrlt1")
     kw = dict(trials=2, workers=1, config=SMALL, quiet=True)
@@ -383,7 +383,7 @@ def test_all_but_sdrlt_are_reused_from_a_run_without_pull_paths(tmp_path, monkey
     monkeypatch.setitem(multipoint.PROFILES, "tiny", targets)
     monkeypatch.setitem(multipoint.PROFILES, "tiny_path", replace(targets, base_path=PathSearch()))
     for name in ("tiny", "tiny_path"):
-        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
+        monkeypatch.setitem(registry.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     old, new = tmp_path / "old", tmp_path / "new"
     kw = dict(trials=1, workers=1, config=SMALL, quiet=True,

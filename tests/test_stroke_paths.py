@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mdrlt import experiments
+from mdrlt import experiments, registry
 from mdrlt.config import Config
 from mdrlt.contours import load_contour, split_segments
 from mdrlt.registry import PROFILES, PathSearch, SearchProfile, method_cost
@@ -163,7 +163,7 @@ def reproduce_reusing(tmp_path, monkeypatch, old: SearchProfile, new: SearchProf
     method."""
     for name, prof in (("tiny_old", old), ("tiny_new", new)):
         monkeypatch.setitem(multipoint.PROFILES, name, prof)
-        monkeypatch.setitem(experiments.BASELINE_CANDIDATES, name, 2)
+        monkeypatch.setitem(registry.BASELINE_CANDIDATES, name, 2)
     monkeypatch.setenv("MDRLT_CACHE", str(tmp_path / "cache"))
     a, b = tmp_path / "old", tmp_path / "new"
     kw = dict(trials=1, workers=1, config=config, quiet=True, methods=tuple(methods))
