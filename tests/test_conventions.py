@@ -171,3 +171,23 @@ def test_a_new_profile_draws_berkeleys_baseline_candidates_unless_listed(monkeyp
     assert registry.baseline_candidates("quick") == 4
     with pytest.raises(MdrltError, match="unknown profile"):
         registry.baseline_candidates("nonesuch")
+
+
+def test_quick_keeps_the_defaults_setup_and_evaluation_rules():
+    """The README's demo (`quick`) tests the fixed pins and may keep a pinch point between
+    strokes, as the default does (without them its MDRLT-1 regrasped at every stroke): its
+    counted MDRLT-2 work holds the pin test's 2^joints NTB cuts and a kept option per stroke."""
+    from dataclasses import replace
+
+    from mdrlt import registry
+    from mdrlt.contours import joint_points, load_contour, split_segments
+    quick, default = registry.PROFILES["quick"], registry.PROFILES[registry.DEFAULT_PROFILE]
+    assert (quick.keep_pinch, quick.choose_pins) == (default.keep_pinch, default.choose_pins)
+    a = load_contour("A")
+    joints = len(joint_points(a, split_segments(a)))
+    assert joints >= 1
+    ep = {name: registry.method_cost(a, "mdrlt2", 1, 0, prof)["episodes"] for name, prof in (
+        ("quick", quick), ("no_pin_test", replace(quick, choose_pins=False)),
+        ("no_keep", replace(quick, keep_pinch=False)))}
+    assert ep["quick"] - ep["no_pin_test"] == 2 ** joints
+    assert ep["quick"] > ep["no_keep"]
