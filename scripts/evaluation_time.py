@@ -4,8 +4,11 @@ object per folder and one for all of them together.
 - `methods_wall_s`: the sum of the methods' own `wall_s` (a method resumed part-way counts only
   what was left); `methods_cpu_s`: the same for `cpu_s`, where recorded (since 04a9a81),
   and `cpu_s_by_method` per method;
-- `training_s`: the learned methods' finalists' training runs (their `progress.csv` seconds,
-  keep-best nominal episodes included), fine-tunes of the shared policy among them;
+- `training_s`: the learned methods' training runs (their `progress.csv` seconds, keep-best
+  nominal episodes included): the finalists', fine-tunes of the shared policy among them, and
+  in a profile that trains every candidate (`paper`) each candidate's;
+- `policy_s`: per learned method, how many policies those runs trained and the median, least
+  and most seconds of one;
 - `base_search_s`, `path_search_s`, `selection_s`: a finalist's offset search (from the end
   of the job before it to its `train_base.json`), its pull-path search (`paths`: from there
   to its `train_path.json`) and its nominal and selection episodes after training (from
@@ -35,6 +38,7 @@ from collections import Counter
 import json
 from pathlib import Path
 
+import numpy as np
 from base_search_replay import replay
 from shapes import cli
 
@@ -76,6 +80,14 @@ def finalists(search: Path) -> list[dict]:
     return out
 
 
+def candidate_policies(search: Path) -> list[float]:
+    """Training seconds of each candidate that finished training in its own folder (`paper`:
+    every candidate, no finalists)."""
+    return [sum(float(r["wall_s"]) for r in read_progress(d))
+            for d in sorted(search.glob("candidates/*"))
+            if (d / "progress.csv").is_file() and (d / "result.json").is_file()]
+
+
 def stroke_paths(search: Path) -> float | None:
     """Seconds of a multi-point search's stroke paths, from its last combination file to its
     last `stroke_paths/K.json` (None: none, or a gap over `GAP_S`)."""
@@ -87,8 +99,8 @@ def stroke_paths(search: Path) -> float | None:
 
 
 def breakdown(folders: list[Path]) -> dict:
-    wall = cpu = training = base = path = descent = selection = no_pins = strokes = 0.0
-    skipped, by_method = 0, Counter()
+    wall = cpu = base = path = descent = selection = no_pins = strokes = 0.0
+    skipped, by_method, policies = 0, Counter(), {}
     for f in folders:
         for name, res in finished_methods(f).items():
             wall += sum(r.get("wall_s", 0.0) for r in res.values())
@@ -100,8 +112,10 @@ def breakdown(folders: list[Path]) -> dict:
                 no_pins += res["mdrlt2"].get("wall_s", 0.0)
             for m in LEARNED:
                 strokes += stroke_paths(search_path(f, name, m)) or 0.0
+                seconds = policies.setdefault(m, [])
+                seconds += candidate_policies(search_path(f, name, m))
                 for ph in finalists(search_path(f, name, m)):
-                    training += ph["training"]
+                    seconds.append(ph["training"])
                     if not all(0 <= ph[k] <= GAP_S for k in ("base", "path", "selection")):
                         skipped += 1
                         continue
@@ -109,9 +123,13 @@ def breakdown(folders: list[Path]) -> dict:
                     path += ph["path"]
                     descent += ph["base"] * ph["descent_share"]
                     selection += ph["selection"]
+    training = sum(sum(v) for v in policies.values())
     r = lambda v: round(v, 1)  # noqa: E731
+    spread = {m: dict(policies=len(v), median=r(float(np.median(v))), least=r(min(v)),
+                      most=r(max(v))) for m, v in policies.items() if v}
     return dict(methods_wall_s=r(wall), methods_cpu_s=r(cpu),
                 cpu_s_by_method={m: r(v) for m, v in by_method.items()}, training_s=r(training),
+                policy_s=spread,
                 base_search_s=r(base), path_search_s=r(path), selection_s=r(selection),
                 stroke_paths_s=r(strokes),
                 other_s=r(wall - training - base - path - selection - strokes),

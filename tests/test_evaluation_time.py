@@ -62,3 +62,13 @@ def test_a_refined_search_counts_its_stroke_paths_from_its_last_combination(tmp_
     assert et.stroke_paths(s) == 80.0
     _file(s / "stroke_paths" / "1.json", "{}", 5000.0)  # stopped and resumed
     assert et.stroke_paths(s) is None and et.stroke_paths(tmp_path / "search_sdrlt") is None
+
+
+def test_a_paper_search_counts_each_candidate_trained_in_its_own_folder(tmp_path):
+    s = tmp_path / "search_sdrlt" / "candidates"
+    _trained(s / "0_00", [20.0, 26.5], 1100.0, 1101.0)
+    _trained(s / "0_01", [40.0], 1200.0, 1201.0)
+    _file(s / "0_02" / "progress.csv", "iteration,wall_s\n0,9.0\n", 1250.0)  # still training
+    _file(s / "0_03" / "result.json", "{}", 1260.0)  # ranked held still, not trained
+    assert et.candidate_policies(tmp_path / "search_sdrlt") == [46.5, 40.0]
+    assert et.finalists(tmp_path / "search_sdrlt") == []  # no finalist phases to time
