@@ -2,8 +2,9 @@
 
 Per shape: SDRLT against SFP (where SDRLT's selected pinch point is SFP's, the learned pull
 at SFP's point against holding it still; ratio of mean scores, and whether it is worse by
-more than SFP's trial spread), and the constant offset SDRLT's finalist searched (its pull's
-base; how often it kept holding still). Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
+more than SFP's trial spread), the constant offset SDRLT's finalist searched (its pull's
+base; how often it kept holding still; "–" where none was searched), and where SDRLT trained a
+policy for SFP's own pinch point (`paper`: every candidate), that policy's nominal score. Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain
 and how often it is best (ties count for each tied method), the learned methods' spreads,
 MDRLT-1 against SDRLT. Last, the gate trial by trial: how many of its selection trials each
 trained finalist won against its untrained start, for the policies kept and those refused.
@@ -40,16 +41,29 @@ def load(folders: list[Path]) -> dict:
     out = {}
     for f in folders:
         for name, res in finished_methods(f).items():
-            sel = finished(search_path(f, name, "sdrlt") / "selection.json")
+            search = search_path(f, name, "sdrlt")
+            sel = finished(search / "selection.json")
             if all(m in res for m in NEEDED) and sel is not None:
                 res["sdrlt"]["policies"] = sel["policies"]
-                res["sdrlt"]["base_offsets_mm"] = sel.get("base_offsets_mm")  # None: no search
+                searched = any(search.glob("candidates/**/train_base.json"))
+                res["sdrlt"]["base_offsets_mm"] = sel.get("base_offsets_mm") if searched else None
+                res["sdrlt"]["at_sfp_mm2"] = trained_at(search, res["sfp"]["pinch_point"])
                 res["sdrlt"]["base_paths_mm"] = sel.get("base_paths_mm")
                 for m in LEARNED:
                     if m in res:
                         res[m]["gate"] = gate(search_path(f, name, res[m].get("same_as", m)))
                 out[name] = res
     return out
+
+
+def trained_at(search: Path, pinch_mm) -> float | None:
+    """The nominal score (mm²) of the policy a search trained for its candidate at `pinch_mm`
+    itself (`paper` trains every candidate), or None where it trained none there."""
+    for p in sorted(search.glob("candidates/*/result.json")):
+        r = finished(p)
+        if r and r.get("training") and np.allclose(r["pinch_mm"], pinch_mm, atol=1e-6):
+            return r["score_mm2"]
+    return None
 
 
 def methods_of(results: dict) -> list[str]:
@@ -108,7 +122,8 @@ def _counts(wins: list[int]) -> str:
 
 def per_shape(results: dict) -> tuple[list[str], dict]:
     lines = ["| shape | SFP mm² (± std) | SDRLT mm² | ratio | at SFP's pinch point | "
-             "policy kept | base offset (mm) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+             "policy kept | base offset (mm) | a policy trained at SFP's point, nominal mm² |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     better, worse, ratios, same, still, searched = 0, [], [], 0, 0, 0
     for name, r in results.items():
         sfp, sd = r["sfp"], r["sdrlt"]
@@ -118,6 +133,7 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
             "no (its path)" if (sd.get("base_paths_mm") or [[]])[0] else "no (holds still)"
         same += at
         base = (sd.get("base_offsets_mm") or [None])[0]  # SDRLT: one stroke
+        trained = sd.get("at_sfp_mm2")
         searched += base is not None
         still += base is not None and not any(base)
         ratios.append(ratio)
@@ -129,7 +145,8 @@ def per_shape(results: dict) -> tuple[list[str], dict]:
                      f"{sfp['std_symmetric_difference_mm2']:.1f} | "
                      f"{sd['mean_symmetric_difference_mm2']:.1f} | {ratio:.3f} | "
                      f"{'yes' if at else 'no'} | {kept} | "
-                     f"{'–' if base is None else ', '.join(f'{x:g}' for x in base)} |")
+                     f"{'–' if base is None else ', '.join(f'{x:g}' for x in base)} | "
+                     f"{'–' if trained is None else f'{trained:.1f}'} |")
     lines += ["", f"SDRLT better than SFP on {better} of {len(results)} shapes (at SFP's pinch "
               f"point on {same}), mean ratio {np.mean(ratios):.3f}; worse by more than SFP's "
               f"trial spread on {len(worse)}: {', '.join(worse) or 'none'}."]

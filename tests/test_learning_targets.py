@@ -31,6 +31,8 @@ def write_run(root: Path, policies=("candidates/0_00/train/policy.zip",), bases=
         sel = dict(policies=list(policies))
         if bases:  # the finalist's searched base offset, per shape
             sel["base_offsets_mm"] = [bases[name]]
+            (d / "search_sdrlt" / "candidates" / "0_00").mkdir(parents=True)
+            (d / "search_sdrlt" / "candidates" / "0_00" / "train_base.json").write_text("{}")
         if paths:  # the path it cuts along, per shape
             sel["base_paths_mm"] = [paths[name]]
         (d / "search_sdrlt" / "selection.json").write_text(json.dumps(sel))
@@ -58,7 +60,7 @@ def test_sdrlt_against_sfp_counts_wins_and_losses_beyond_the_spread(tmp_path):
     assert counts == dict(better=1, worse=["two"], held_still=0)  # 106 > 100 + 5
     assert any("| one |" in line and "no (holds still)" in line for line in lines)
     assert "at SFP's pinch point on 2" in lines[-1]
-    assert lines[2].endswith("| – |")  # no offset search recorded
+    assert lines[2].endswith("| – | – |")  # no offset search recorded, no policy at SFP's point
 
 
 def test_a_refused_policy_that_cuts_along_its_path_says_so(tmp_path):
@@ -72,7 +74,7 @@ def test_the_base_offsets_sdrlt_searched_are_shown_and_holding_still_counted(tmp
     write_run(tmp_path, bases=dict(one=[0.0, 0.0], two=[2.0, -4.0]))
     lines, counts = lt.per_shape(lt.load([tmp_path]))
     assert counts["held_still"] == 1
-    assert any("| two |" in line and line.endswith("| 2, -4 |") for line in lines)
+    assert any("| two |" in line and line.endswith("| 2, -4 | – |") for line in lines)
     assert lines[-1] == "SDRLT's finalist's base-offset search kept holding still (0, 0) on 1 of 2 shapes."
 
 
@@ -148,3 +150,20 @@ def test_a_run_of_some_methods_measures_the_targets_it_can(tmp_path):
     assert rows["MDRLT-2 ≥ .55"].endswith("| not measured (not every method ran) |")
     assert rows["MDRLT-1 not above SDRLT by more than .05"].endswith("not every method ran) |")
     assert lt.gate_lines(results)[2].startswith("| sdrlt |") and len(lt.gate_lines(results)) == 5
+
+
+def test_a_paper_search_shows_its_policy_at_sfps_point_and_no_offset_search(tmp_path):
+    write_run(tmp_path, bases=None)
+    for name, score in (("one", 71.5), ("two", 130.25)):
+        cands = tmp_path / "contours" / name / "search_sdrlt" / "candidates"
+        for c, pinch, mm2, training in (("0_00", [10.0, 20.0], 99.0, None),  # held still
+                                        ("0_01", [30.0, 5.0], 40.0, dict(iterations=20)),
+                                        ("0_02", [10.0, 20.0], score, dict(iterations=20))):
+            (cands / c).mkdir(parents=True)
+            (cands / c / "result.json").write_text(json.dumps(dict(
+                pinch_mm=pinch, score_mm2=mm2, training=training)))
+        sel = cands.parent / "selection.json"
+        sel.write_text(json.dumps(dict(json.loads(sel.read_text()), base_offsets_mm=[[0, 0]])))
+    lines, counts = lt.per_shape(lt.load([tmp_path]))
+    assert lines[2].endswith("| – | 71.5 |") and lines[3].endswith("| – | 130.2 |")
+    assert counts["held_still"] == 0  # (0, 0) but never searched: not "kept holding still"
