@@ -335,17 +335,24 @@ def cmd_reproduce(args) -> int:
     config = _config(args)
     settings = {c.name: run_settings(c, args.trials, args.seed, args.profile, config)
                 for c in contours}
-    per_method = {m: sum((reproduce_cost(c, m, args.trials, cands, args.profile,
-                                         settings[c.name], args.reuse)
-                          for c in contours), Counter()) for m in methods}
-    order = sum(_order_episodes(c, config) for c in contours)
+    each = {(c.name, m): reproduce_cost(c, m, args.trials, cands, args.profile,
+                                        settings[c.name], args.reuse)
+            for c in contours for m in methods}
+    orders = {c.name: _order_episodes(c, config) for c in contours}
+    per_method = {m: sum((each[c.name, m] for c in contours), Counter()) for m in methods}
+    per_contour = {c.name: sum((each[c.name, m] for m in methods),
+                               Counter(episodes=orders[c.name])) for c in contours}
+    order = sum(orders.values())
     cost = sum(per_method.values(), Counter(episodes=order))
     if args.dry_run:  # upper bounds, nothing run or written
+        from mdrlt.contours import split_segments
+        work = lambda p: {k: p[k] for k in ("episodes", "policies", "steps")}  # noqa: E731
         print(json.dumps(dict(contours=len(contours), profile=args.profile, trials=args.trials,
-                              order_search_episodes=order,
-                              **{k: cost[k] for k in ("episodes", "policies", "steps")},
-                              methods={m: {k: p[k] for k in ("episodes", "policies", "steps")}
-                                       for m, p in per_method.items()})))
+                              order_search_episodes=order, **work(cost),
+                              methods={m: work(p) for m, p in per_method.items()},
+                              per_contour={c.name: dict(segments=len(split_segments(c)),
+                                                        **work(per_contour[c.name]))
+                                           for c in contours})))
         return 0
     out = check_out_dir(args.out)
     for folder in args.reuse:
@@ -551,7 +558,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--video", action="store_true", help="also render the first contour's cut")
     rp.add_argument("--dry-run", action="store_true",
                     help="only print (JSON) what it would run at most: episodes, policies "
-                         "trained, environment steps, per method; nothing is run or written")
+                         "trained, environment steps, per method and per contour (with its "
+                         "segments); nothing is run or written")
     rp.add_argument("--json", action="store_true", help="print the overall numbers as JSON")
     rp.set_defaults(func=cmd_reproduce)
     return p

@@ -169,6 +169,9 @@ def test_dry_run_prints_the_work_and_writes_nothing(tmp_path, capsys, monkeypatc
     assert cost["methods"]["sdrlt"]["steps"] == 2 * n * 20 * 500
     assert cost["methods"]["ntb"] == dict(episodes=6, policies=0, steps=0)
     assert cost["policies"] == 2 * n and cost["order_search_episodes"] > 0
+    h, k = cost["per_contour"]["H"], cost["per_contour"]["K"]  # each contour's share
+    assert h["policies"] == k["policies"] == n and h["segments"] >= 1
+    assert h["episodes"] + k["episodes"] == cost["episodes"]  # order searches included
 
 
 def test_mdrlt2_without_joint_areas_is_mdrlt1_and_is_not_searched_again(tmp_path, monkeypatch):
