@@ -18,7 +18,9 @@ object per folder and one for all of them together.
 - `stroke_paths_s`: a multi-point search's stroke paths (`refined`: from its last combination
   file to its last `stroke_paths/K.json`), left out where over 1,000 s;
 - `other_s`: the rest (baselines, candidates ranked holding still, combinations, trials;
-  a method resumed part-way makes it too small: its training counts in full);
+  a method resumed part-way makes it too small: its training counts in full; so does a
+  method whose policies trained side by side on several workers, below 0 where they
+  overlapped most of its wall time);
 - `base_search_descent_s`: `base_search_s` scaled, finalist by finalist, by the share of its
   grid that `lattice_descent` scores (`scripts/base_search_replay.py`): what the descent would
   have taken;
