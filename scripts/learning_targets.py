@@ -8,9 +8,10 @@ a policy for SFP's own pinch point (`paper`: every candidate), that policy's nom
 Then the method targets: SDRLT's gain over SFP's, MDRLT-2's gain and how often it is best
 (ties count for each tied method), the learned methods' spreads, MDRLT-1 against SDRLT.
 Last, the gate trial by trial: how many of its selection trials each trained finalist won
-against its untrained start, for the policies kept and those refused. Prints markdown; folders' contours are pooled (e.g. two halves of one evaluation run side by
-side). A folder run with some of the methods (`reproduce --methods`; NTB, SFP and SDRLT at
-least) gives the rows and targets those methods measure; the others are "not measured".
+against its untrained start, for the policies kept and those refused. Prints markdown;
+folders' contours are pooled (e.g. two halves of one evaluation run side by side). A folder
+run with some of the methods (`reproduce --methods`; NTB, SFP and SDRLT at least) gives the
+rows and targets those methods measure; the others are "not measured".
 
 Usage: python scripts/learning_targets.py runs/anchors_a runs/anchors_b [--contours pts_3 pts_7]
 """
