@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 from evaluation_time import breakdown
-from running_time import _epoch, sittings
+from running_time import epoch, sittings
 from shapes import cli
 
 from mdrlt.errors import MdrltError
@@ -43,8 +43,9 @@ def dry_run(contours: list[str], profile: str, trials: int) -> dict:
     return json.loads(done.stdout)
 
 
-def measured(folder: Path, segments: dict[str, int]) -> dict:
-    """One folder's segment count, running seconds and policies trained."""
+def measured(folder: Path, segments: dict[str, int], profile: str, trials: int) -> dict:
+    """One folder's segment count, running seconds and policies trained; it must have run
+    `profile` with `trials` (its `summary.json`)."""
     start = Path(f"{folder}.start")
     if not start.is_file():
         raise MdrltError(f"{folder}: no {start.name} beside it (date +%s > {start})")
@@ -55,9 +56,13 @@ def measured(folder: Path, segments: dict[str, int]) -> dict:
     counts = {segments[n] for n in names}
     if len(counts) != 1:
         raise MdrltError(f"{folder}: its contours have {sorted(counts)} segments, not one count")
-    run = sittings(folder, [_epoch(str(start))])
+    run = sittings(folder, [epoch(str(start))])
     if not run["finished"]:
         raise MdrltError(f"{folder}: not finished (no summary.json)")
+    ran = json.loads((Path(folder) / "summary.json").read_text()).get("settings", {})
+    if (ran.get("profile"), ran.get("trials")) != (profile, trials):
+        raise MdrltError(f"{folder}: ran profile {ran.get('profile')} with {ran.get('trials')} "
+                         f"trials, not {profile} with {trials}")
     trained = sum(v["policies"] for v in breakdown([folder])["policy_s"].values())
     if not trained:
         raise MdrltError(f"{folder}: trained no policy to price one by")
@@ -68,12 +73,15 @@ def measured(folder: Path, segments: dict[str, int]) -> dict:
 def extrapolate(folders: list[Path], contours: list[str], profile: str, trials: int) -> dict:
     plan = dry_run(contours, profile, trials)["per_contour"]
     segments = {name: c["segments"] for name, c in plan.items()}
-    runs = [measured(f, segments) for f in folders]
+    runs = [measured(f, segments, profile, trials) for f in folders]
     rates = {}
     for n in sorted({r["segments"] for r in runs}):
         mine = [r for r in runs if r["segments"] == n]
         s = sum(r["running_s"] for r in mine)
         p = sum(plan[c]["policies"] for r in mine for c in r["contours"])
+        if not p:
+            raise MdrltError(f"{profile} trains no policy on {', '.join(r['folder'] for r in mine)}"
+                             "'s contours: nothing to price a policy by")
         rates[n] = dict(folders=[r["folder"] for r in mine], running_s=s, policies=p,
                         trained=sum(r["trained"] for r in mine), s_per_policy=s / p)
     least = min(r["s_per_policy"] for r in rates.values())

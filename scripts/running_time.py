@@ -22,7 +22,7 @@ from mdrlt.errors import MdrltError
 from mdrlt.experiments import finished_methods, method_path
 
 
-def _epoch(spec: str) -> float:
+def epoch(spec: str) -> float:
     text = Path(spec).read_text() if Path(spec).is_file() else spec
     try:
         return float(text.strip())
@@ -58,7 +58,7 @@ def main():
     ap.add_argument("folder", type=Path)
     ap.add_argument("--starts", nargs="+", required=True, metavar="EPOCH_OR_FILE")
     args = ap.parse_args()
-    print(json.dumps(sittings(args.folder, [_epoch(s) for s in args.starts]), indent=1))
+    print(json.dumps(sittings(args.folder, [epoch(s) for s in args.starts]), indent=1))
 
 
 if __name__ == "__main__":

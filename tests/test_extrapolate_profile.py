@@ -32,7 +32,7 @@ def _folder(root: Path, contours: list[str], seconds: float, trained: int,
             (c / "result.json").write_text("{}")
         (d / "ntb.json").write_text(json.dumps(dict(mean_symmetric_difference_mm2=1.0)))
     last = root / ("summary.json" if done else "table1.md")
-    last.write_text("{}")
+    last.write_text(json.dumps(dict(settings=dict(profile="paper", trials=10, seed=0))))
     for p in root.rglob("*"):
         if p.is_file():
             os.utime(p, (t0 + 1, t0 + 1))
@@ -66,6 +66,9 @@ def test_folders_it_cannot_price_are_refused_with_the_reason(tmp_path, plan):
     stray = _folder(tmp_path / "stray", ["z"], seconds=100.0, trained=2)
     with pytest.raises(MdrltError, match="not among --contours"):
         ep.extrapolate([stray], ["x"], "paper", 10)
+    one = _folder(tmp_path / "one", ["a"], seconds=100.0, trained=2)
+    with pytest.raises(MdrltError, match="ran profile paper with 10 trials, not quick with 10"):
+        ep.extrapolate([one], ["x"], "quick", 10)  # priced by another profile's dry run
     running = _folder(tmp_path / "running", ["a"], seconds=100.0, trained=2, done=False)
     with pytest.raises(MdrltError, match="not finished"):
         ep.extrapolate([running], ["x"], "paper", 10)
