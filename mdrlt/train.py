@@ -149,6 +149,8 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm.auto import tqdm
 
+    from mdrlt.lean_policy import LeanMlpPolicy
+
     out = Path(out_dir)
     train = {k: v for k, v in record(cfg).items() if k not in _RUN_ONLY}
     if init_policy is not None:
@@ -181,7 +183,7 @@ def train_policy(contour: Contour | TaskPool, task: TensionTaskConfig | None,
         if ckpt is not None:
             model = algo.load(ckpt, env=venv, tensorboard_log=str(out / "tb"))
         else:
-            model = algo("MlpPolicy", venv, n_steps=cfg.batch // n_envs, gamma=cfg.gamma,
+            model = algo(LeanMlpPolicy, venv, n_steps=cfg.batch // n_envs, gamma=cfg.gamma,
                          gae_lambda=cfg.gae_lambda, seed=cfg.seed, use_sde=cfg.use_sde,
                          sde_sample_freq=cfg.sde_sample_freq,
                          policy_kwargs=dict(net_arch=list(cfg.net_arch),

@@ -14,7 +14,8 @@ this process: no IPC) with timers around the parts, each time counted once (excl
 - checkpoints: saving the model after every iteration; setup: building the environment;
 - sb3_setup: building the TRPO model (once; torch imports its compiler on the first optimizer);
 - other: the rest of the wall time (SB3's rollout loop and buffer, callbacks, logging).
-`--no-cache` settles every reset by stepping (the settled-state cache off).
+`--no-cache` settles every reset by stepping (the settled-state cache off). `--sb3-passes`
+rolls out with SB3's own policy passes instead of `mdrlt.lean_policy`'s (the same results).
 
 `--profile residual` trains with that profile's action model and `TrainConfig` (its iterations
 and batch unless given): continuous target offsets, state-dependent exploration, keeping the
@@ -22,7 +23,7 @@ best checkpoint (its nominal episode after every iteration is `keep_best_nominal
 scratch around holding still, without a finalist's base offset (and without the shared
 policy a `shared` finalist fine-tunes).
 
-Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache]
+Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache] [--sb3-passes]
        [--profile residual] [--segment 1]
 """
 
@@ -40,6 +41,7 @@ import time
 import mujoco
 
 import mdrlt.train
+from mdrlt.lean_policy import LeanMlpPolicy
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
@@ -96,6 +98,7 @@ def instrument(timers: Timers):
     timers.wrap(PatternCuttingEnv, "step", "env_python")
     timers.wrap(PatternCuttingEnv, "reset", "resets", absorb=True)
     timers.wrap(ActorCriticPolicy, "forward", "policy_inference", absorb=True)
+    timers.wrap(LeanMlpPolicy, "forward", "policy_inference", absorb=True)
     timers.wrap(TRPO, "train", "sb3_update", absorb=True)
     timers.wrap(DummyVecEnv, "step_wait", "vec_env_and_monitor")
     timers.wrap(TRPO, "save", "checkpoints", absorb=True)
@@ -116,7 +119,12 @@ def main():
                     help="train as this search profile's finalists do (its action model and "
                          "TrainConfig; --iterations and --batch still apply; no base offset)")
     ap.add_argument("--segment", type=int, help="a segment task (MDRLT's per-stroke policies)")
+    ap.add_argument("--sb3-passes", action="store_true",
+                    help="roll out with SB3's own policy passes (torch.distributions), not "
+                         "mdrlt.lean_policy's (the same results, bit for bit)")
     args = ap.parse_args()
+    if args.sb3_passes:
+        LeanMlpPolicy._lean = lambda self: False
     if args.no_cache:
         settled.CACHE = settled.StateCache(maxsize=0)
     timers = Timers()
@@ -142,7 +150,7 @@ def main():
     print(json.dumps(dict(
         contour=contour.name, profile=args.profile, segment=args.segment,
         iterations=args.iterations, batch=args.batch, env_steps=steps,
-        settled_cache=not args.no_cache, wall_s=round(wall, 2),
+        settled_cache=not args.no_cache, lean_passes=not args.sb3_passes, wall_s=round(wall, 2),
         env_steps_per_s=round(steps / wall, 1), load_avg_1min=round(os.getloadavg()[0], 2),
         shares={k: round(v / wall, 4) for k, v in sorted(seconds.items(), key=lambda kv: -kv[1])},
         seconds={k: round(v, 3) for k, v in seconds.items()},
