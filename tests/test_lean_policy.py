@@ -1,7 +1,6 @@
 """The lean discrete policy is SB3's MlpPolicy bit for bit: the same passes, the same
 random numbers, the same training."""
 
-
 import numpy as np
 import pytest
 import torch
