@@ -14,7 +14,7 @@ def bench(*args):
 
 
 def test_times_both_passes_and_finds_them_identical():
-    r = bench("--blocks", "1", "--block", "3")
+    r = bench("--blocks", "1", "--block", "3", "--kind", "gsde")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["identical"] is True

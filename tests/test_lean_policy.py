@@ -1,11 +1,10 @@
-"""The lean discrete policy is SB3's MlpPolicy bit for bit: the same passes, the same
-random numbers, the same training."""
+"""The lean policy is SB3's MlpPolicy bit for bit, for 5-way moves and Gaussian and gSDE
+offsets: the same passes, the same random numbers, the same training."""
 
 import numpy as np
 import pytest
 import torch
 from sb3_contrib import TRPO
-from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from mdrlt.config import Config
@@ -15,43 +14,49 @@ from mdrlt.lean_policy import LeanMlpPolicy
 
 LINE = Contour("line", np.array([[40.0, 100.0], [40.0, 0.0]]), closed=False)
 SMALL = Config().with_sheet(vertices=(9, 9)).nominal()
+KINDS = ("moves", "gaussian", "gsde")
 
 
-def _model(policy, discrete=True, seed=0):
+def _model(policy, kind):
     def make():
-        return PatternCuttingEnv(LINE, pinch_mm=(50.0, 50.0), config=SMALL, discrete=discrete,
-                                 **({} if discrete else dict(offset_mm=8.0)))
-    venv = DummyVecEnv([make])
-    return TRPO(policy, venv, n_steps=64, batch_size=64, seed=seed, device="cpu",
+        return PatternCuttingEnv(LINE, pinch_mm=(50.0, 50.0), config=SMALL,
+                                 discrete=kind == "moves",
+                                 **({} if kind == "moves" else dict(offset_mm=8.0)))
+    return TRPO(policy, DummyVecEnv([make]), n_steps=64, batch_size=64, seed=0, device="cpu",
+                use_sde=kind == "gsde", sde_sample_freq=8 if kind == "gsde" else -1,
                 policy_kwargs=dict(net_arch=[8, 8], activation_fn=torch.nn.Tanh))
 
 
-@pytest.mark.parametrize("discrete", [True, False])
-def test_the_passes_equal_sb3s_bit_for_bit(discrete):
-    sb3, lean = _model("MlpPolicy", discrete), _model(LeanMlpPolicy, discrete)
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_passes_equal_sb3s_bit_for_bit(kind):
+    sb3, lean = _model("MlpPolicy", kind), _model(LeanMlpPolicy, kind)
+    assert lean.policy._kind() == kind
     lean.policy.load_state_dict(sb3.policy.state_dict())
+    if kind == "gsde":
+        lean.policy.action_dist.exploration_mat = sb3.policy.action_dist.exploration_mat
     obs = torch.as_tensor(np.random.default_rng(1).normal(
-        size=(7, *sb3.observation_space.shape)), dtype=torch.float32)
-    for deterministic in (False, True):
-        outs = []
-        for model in (sb3, lean):
-            torch.manual_seed(5)
-            with torch.no_grad():
-                outs.append((*model.policy(obs, deterministic),
-                             model.policy._predict(obs, deterministic)))
-        for a, b in zip(*outs):
-            assert a.shape == b.shape and a.dtype == b.dtype
-            assert torch.equal(a, b)
+        size=(1, *sb3.observation_space.shape)), dtype=torch.float32)
+    for batch in (obs, obs.repeat(3, 1) * torch.arange(1.0, 4.0)[:, None]):
+        for deterministic in (False, True):
+            outs = []
+            for model in (sb3, lean):
+                torch.manual_seed(5)
+                with torch.no_grad():
+                    outs.append((*model.policy(batch, deterministic),
+                                 model.policy._predict(batch, deterministic)))
+            for a, b in zip(*outs):
+                assert a.shape == b.shape and a.dtype == b.dtype
+                assert torch.equal(a, b)
 
 
-def test_training_equals_sb3s_bit_for_bit():
+@pytest.mark.parametrize("kind", KINDS)
+def test_training_equals_sb3s_bit_for_bit(kind):
     """Two iterations of TRPO end at the same weights, whichever class collects them."""
     params = []
     for policy in ("MlpPolicy", LeanMlpPolicy):
-        model = _model(policy)
+        model = _model(policy, kind)
         model.learn(total_timesteps=128)
+        assert (type(model.policy) is LeanMlpPolicy) == (policy is LeanMlpPolicy)
         params.append(model.policy.state_dict())
-    assert type(_model(LeanMlpPolicy).policy) is LeanMlpPolicy
-    assert isinstance(_model("MlpPolicy").policy, ActorCriticPolicy)
     for k in params[0]:
         assert torch.equal(params[0][k], params[1][k]), k
