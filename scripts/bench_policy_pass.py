@@ -2,11 +2,12 @@
 
 A paper-setting policy (32 x 32 tanh MLP, 5 moves; `--kind gsde`: the default profile's
 continuous offsets with gSDE, `gaussian`: without) on contour A. Each pass is timed
-as a rollout makes it: right after the env step that produced its observation (a pass timed
-in a tight loop of its own runs on warm caches and costs a third of that). The two kinds
+as a rollout makes it: right after the env step that produced its observation (passes made
+back to back run on warm caches and cost far less). The two kinds
 alternate in blocks of `--block` steps, `--blocks` blocks each, so both see the same load;
 the medians of the blocks' means and their ratio are printed, with whether the two kinds gave
-the same actions, values and log-probabilities from the same seed (`identical`).
+the same actions, values and log-probabilities from the same seed (`identical`), and, for
+comparison, the medians of the same passes made back to back with no env step between.
 
 Usage: python scripts/bench_policy_pass.py [--blocks 10] [--block 200] [--kind moves]
 """
@@ -70,12 +71,22 @@ def main():
                 obs, _, _, _ = venv.step(action.numpy() if moves else
                                          np.clip(action.numpy(), -1.0, 1.0))
             means[name].append(spent / args.block * 1e6)
+    warm: dict[str, list[float]] = {name: [] for name in policies}
+    for _ in range(args.blocks):  # the same passes back to back, with no env step between
+        for name, policy in policies.items():
+            t = time.perf_counter()
+            for _ in range(args.block):
+                with torch.no_grad():
+                    policy(torch.as_tensor(obs))
+            warm[name].append((time.perf_counter() - t) / args.block * 1e6)
     med = {name: float(np.median(m)) for name, m in means.items()}
     print(json.dumps(dict(
         contour="A", kind=args.kind, blocks=args.blocks, block=args.block, identical=identical,
         median_us_per_pass={k: round(v, 1) for k, v in med.items()},
         least_us_per_pass={k: round(min(m), 1) for k, m in means.items()},
         lean_over_sb3=round(med["lean"] / med["sb3"], 3),
+        back_to_back_median_us_per_pass={k: round(float(np.median(m)), 1)
+                                         for k, m in warm.items()},
         load_avg_1min=round(os.getloadavg()[0], 2))))
 
 
