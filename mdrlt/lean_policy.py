@@ -12,6 +12,7 @@ extractors) and all of training are SB3's own.
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import torch
@@ -87,3 +88,14 @@ class LeanMlpPolicy(ActorCriticPolicy):
             return super()._predict(observation, deterministic)
         latent_pi = self.mlp_extractor.forward_actor(self.extract_features(observation))
         return self._act(kind, latent_pi, deterministic)[0]
+
+
+@contextlib.contextmanager
+def sb3_passes():
+    """Within it, every `LeanMlpPolicy` runs SB3's own passes (for comparisons)."""
+    kind = LeanMlpPolicy._kind
+    LeanMlpPolicy._kind = lambda self: None
+    try:
+        yield
+    finally:
+        LeanMlpPolicy._kind = kind

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import contextlib
 import functools
 import json
 import os
@@ -41,7 +42,7 @@ import time
 import mujoco
 
 import mdrlt.train
-from mdrlt.lean_policy import LeanMlpPolicy
+from mdrlt.lean_policy import LeanMlpPolicy, sb3_passes
 from mdrlt.config import Config
 from mdrlt.contours import load_contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
@@ -123,8 +124,6 @@ def main():
                     help="roll out with SB3's own policy passes (torch.distributions), not "
                          "mdrlt.lean_policy's (the same results, bit for bit)")
     args = ap.parse_args()
-    if args.sb3_passes:
-        LeanMlpPolicy._lean = lambda self: False
     if args.no_cache:
         settled.CACHE = settled.StateCache(maxsize=0)
     timers = Timers()
@@ -138,10 +137,12 @@ def main():
     sizes = dict(iterations=args.iterations, batch=args.batch, n_envs=1)
     cfg = prof.train_config(**sizes) if prof else TrainConfig(**sizes)
     out = tempfile.mkdtemp()
+    passes = sb3_passes() if args.sb3_passes else contextlib.nullcontext()
     try:
-        t = time.perf_counter()
-        summary = mdrlt.train.train_policy(contour, task, cfg, out, quiet=True)
-        wall = time.perf_counter() - t
+        with passes:
+            t = time.perf_counter()
+            summary = mdrlt.train.train_policy(contour, task, cfg, out, quiet=True)
+            wall = time.perf_counter() - t
     finally:
         shutil.rmtree(out, ignore_errors=True)
     seconds = dict(timers.seconds)

@@ -10,7 +10,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from mdrlt.config import Config
 from mdrlt.contours import Contour
 from mdrlt.envs.gym_env import PatternCuttingEnv
-from mdrlt.lean_policy import LeanMlpPolicy
+from mdrlt.lean_policy import LeanMlpPolicy, sb3_passes
 
 LINE = Contour("line", np.array([[40.0, 100.0], [40.0, 0.0]]), closed=False)
 SMALL = Config().with_sheet(vertices=(9, 9)).nominal()
@@ -60,3 +60,18 @@ def test_training_equals_sb3s_bit_for_bit(kind):
         params.append(model.policy.state_dict())
     for k in params[0]:
         assert torch.equal(params[0][k], params[1][k]), k
+
+
+def test_sb3_passes_switches_every_lean_policy_to_sb3s_own():
+    """Within `sb3_passes` a pass builds SB3's distribution object; outside it none."""
+    policy = _model(LeanMlpPolicy, "moves").policy
+    obs = torch.zeros((1, *policy.observation_space.shape))
+    with torch.no_grad():
+        policy(obs)
+        assert getattr(policy.action_dist, "distribution", None) is None
+        with sb3_passes():
+            policy(obs)
+            assert policy.action_dist.distribution is not None
+        policy.action_dist.distribution = None
+        policy(obs)
+        assert policy.action_dist.distribution is None
