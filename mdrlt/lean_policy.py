@@ -6,8 +6,9 @@ around a handful of tensor operations; on a 32 x 32 network that wrapping is a t
 pass for moves, a fifth for gSDE (scripts/bench_policy_pass.py). `LeanMlpPolicy` runs the
 same tensor operations in the same order without it, for the three action models mdrlt
 trains (5-way moves, Gaussian offsets, gSDE offsets): the same actions, values and
-log-probabilities to the bit, drawing the same random numbers (tests/test_lean_policy.py). Anything else (squashed or `expln`
-gSDE, separate feature extractors) and all of training are SB3's own.
+log-probabilities to the bit, drawing the same random numbers (tests/test_lean_policy.py).
+Anything else (squashed or `expln` gSDE, separate feature extractors) and all of training
+are SB3's own.
 """
 
 from __future__ import annotations
