@@ -23,8 +23,8 @@ best checkpoint (its nominal episode after every iteration is `keep_best_nominal
 scratch around holding still, without a finalist's base offset (and without the shared
 policy a `shared` finalist fine-tunes).
 
-Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache] [--sb3-passes]
-       [--profile residual] [--segment 1]
+Usage: python scripts/profile_training.py [--iterations 20] [--contour A] [--no-cache]
+       [--sb3-passes] [--profile residual] [--segment 1]
 """
 
 from __future__ import annotations
